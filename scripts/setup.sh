@@ -39,7 +39,7 @@ make_env() {
     files+=("$1"); shift
   done
   local stamp
-  stamp=$(cat "${files[@]}" pyproject.toml | sha256sum | cut -d' ' -f1)
+  stamp=$(cat "${files[@]}" | sha256sum | cut -d' ' -f1)
   if [ -f "$dir/.stamp" ] && [ "$(cat "$dir/.stamp")" = "$stamp" ]; then
     echo "[setup] $dir is up to date"; return 0
   fi
@@ -48,12 +48,14 @@ make_env() {
   "$PY" -m venv "$dir"
   "$dir/bin/python" -m pip install --quiet --upgrade pip
   local args=()
-  for f in "${files[@]}"; do args+=(-r "$f"); done
+  for f in "${files[@]}"; do
+    case "$f" in *.txt|*.lock) args+=(-r "$f") ;; esac
+  done
   "$dir/bin/python" -m pip install --quiet "${args[@]}"
   if [ ${#extra[@]} -gt 0 ]; then "$dir/bin/python" -m pip install --quiet "${extra[@]}"; fi
   echo "$stamp" > "$dir/.stamp"
 }
 
-make_env .venv requirements/core.lock requirements/dev.txt -- --no-deps -e .
+make_env .venv requirements/core.lock requirements/dev.txt pyproject.toml -- --no-deps -e .
 if [ $want_bpy50 = 1 ]; then make_env .venv-bpy50 requirements/blender-5.0.txt; fi
 if [ $want_bpy42 = 1 ]; then make_env .venv-bpy42 requirements/blender-4.2.txt; fi
