@@ -23,6 +23,7 @@ from pathlib import Path
 
 import numpy as np
 
+from core.body.rotations import euler_to_matrix
 from core.errors import InputError
 
 _ROTATION_CHANNELS = {"Xrotation": 0, "Yrotation": 1, "Zrotation": 2}
@@ -79,16 +80,19 @@ class Bvh:
         trans = np.broadcast_to(self.offsets, (n, n_joints, 3)).copy()
         for j, names in enumerate(self.channels):
             start = int(self.channel_start[j])
-            rotation = None
+            order, columns = "", []
             for k, name in enumerate(names):
-                column = values[:, start + k]
                 if name in _POSITION_CHANNELS:
-                    trans[:, j, _POSITION_CHANNELS[name]] = column
+                    trans[:, j, _POSITION_CHANNELS[name]] = values[:, start + k]
                 else:
-                    axis_rot = _axis_rotation(_ROTATION_CHANNELS[name], np.deg2rad(column))
-                    rotation = axis_rot if rotation is None else rotation @ axis_rot
-            if rotation is not None:
-                rot[:, j] = rotation
+                    order += name[0]
+                    columns.append(values[:, start + k])
+            if order:
+                # Fewer than three rotation channels: the missing axes turn by 0, which is
+                # the identity wherever it is put in the order.
+                missing = [axis for axis in "XYZ" if axis not in order]
+                angles = np.stack(columns + [np.zeros(n)] * len(missing), axis=-1)
+                rot[:, j] = euler_to_matrix(angles, order + "".join(missing), degrees=True)
         return rot, trans
 
     def forward_kinematics(self, frames: slice | np.ndarray | None = None) -> tuple[np.ndarray, np.ndarray]:
@@ -112,19 +116,6 @@ class Bvh:
         for j, p in enumerate(self.parents):
             pos[j] = self.offsets[j] if p < 0 else pos[p] + self.offsets[j]
         return pos
-
-
-def _axis_rotation(axis: int, angle: np.ndarray) -> np.ndarray:
-    """Rotation matrices (N, 3, 3) about one coordinate axis (0=x, 1=y, 2=z)."""
-    c, s = np.cos(angle), np.sin(angle)
-    out = np.zeros(angle.shape + (3, 3))
-    i, k = [(1, 2), (2, 0), (0, 1)][axis]
-    out[..., axis, axis] = 1.0
-    out[..., i, i] = c
-    out[..., k, k] = c
-    out[..., i, k] = -s
-    out[..., k, i] = s
-    return out
 
 
 class _Tokens:
