@@ -47,6 +47,8 @@ class Scene:
     objects: list[SceneObject]
     floor: trimesh.Trimesh
     name: str = "scene"
+    # Where the scene came from (file, up axis, scale; or the generator's seed and sizes).
+    metadata: dict = field(default_factory=dict)
 
     def object(self, name: str) -> SceneObject:
         for obj in self.objects:
