@@ -10,7 +10,7 @@ _LAZY = {
     "load_scene": "core.scene.loading",
     "category_from_name": "core.scene.loading",
     "generate_room": "core.scene.synthetic",
-    "free_space": "core.scene.free_space",
+    "free_space_map": "core.scene.free_space",
     "sample_furniture": "core.scene.furniture",
     "Scene": "core.scene.model",
     "SceneObject": "core.scene.model",

@@ -43,7 +43,7 @@ def obstacle_footprint(scene: Scene, below: float = 1.8):
     return shapely.union_all(polygons)
 
 
-def free_space(scene: Scene, agent_radius: float = 0.2, cell: float = 0.05) -> FreeSpace:
+def free_space_map(scene: Scene, agent_radius: float = 0.2, cell: float = 0.05) -> FreeSpace:
     """Rasterise the floor at `cell` metres: a cell is free when its centre lies on the floor
     and at least `agent_radius` from every obstacle footprint (4-connected components)."""
     floor_tri = scene.floor.vertices[scene.floor.faces][:, :, :2]
