@@ -1,0 +1,301 @@
+"""Train the motion-primitive CVAE on the corpus, on CPU, in one command.
+
+    python -m core.motion.train --out models/motion_primitive.pt            # everything
+    python -m core.motion.train --out models/motion_primitive.pt --resume   # after an interruption
+    python -m core.motion.train --out models/motion_primitive_cmu.pt --sources cmu
+
+Two stages: single primitives from real seeds, then rollout fine-tuning where the model is fed
+its own output for several primitives in a row (real seed only for the first), so that errors
+it makes in long rollouts are ones it has learned to recover from. A checkpoint is written every
+few minutes (and on Ctrl-C); --resume continues from it with the same random state.
+"""
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import random
+import signal
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+import torch
+
+from core.errors import InputError
+from core.motion.canonical import heading_frame
+from core.motion.features import BodyFrames, Normaliser, frames_to_features
+from core.motion.generator import MotionPrimitiveModel
+from core.motion.losses import LossWeights, primitive_losses
+from core.motion.model import ModelConfig
+from core.motion.primitive import MotionPrimitiveNet
+from core.motion.windows import WindowSet, balanced_weights, build_window_set
+
+LABEL_DROPOUT = 0.1   # share of primitives trained with label "any"
+STYLE_DROPOUT = 0.3   # share trained with style "any"
+
+
+def parse_args(argv=None):
+    p = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    p.add_argument("--out", type=Path, required=True, help="weights file to write (.pt)")
+    p.add_argument("--seed", type=int, default=0)
+    p.add_argument("--sources", default="all", choices=["all", "cmu"], help="cmu: CMU clips only (commercial use)")
+    p.add_argument("--single-iters", type=int, default=3000, help="iterations on single primitives")
+    p.add_argument("--rollout-iters", type=int, default=2000, help="iterations of rollout fine-tuning")
+    p.add_argument("--rollout-primitives", type=int, default=4)
+    p.add_argument("--batch", type=int, default=256)
+    p.add_argument("--lr", type=float, default=1e-3)
+    p.add_argument("--z-dim", type=int, default=32)
+    p.add_argument("--threads", type=int, default=2)
+    p.add_argument("--checkpoint-minutes", type=float, default=3.0)
+    p.add_argument("--resume", action="store_true")
+    p.add_argument("--no-time-warp", action="store_true")
+    p.add_argument("--max-clips", type=int, default=None, help="use only the first N clips (smoke runs)")
+    return p.parse_args(argv)
+
+
+def checkpoint_path(out: Path) -> Path:
+    return out.with_suffix(".ckpt")
+
+
+def load_training_clips(sources: str, max_clips: int | None):
+    from core.mocap.corpus import MOTION_LABELS, STYLES, load_or_build_corpus
+    corpus = load_or_build_corpus()
+    clips = corpus.split("train")
+    if sources == "cmu":
+        clips = [c for c in clips if c.source.lower().startswith("cmu")]
+    if max_clips:
+        clips = clips[:max_clips]
+    if not clips:
+        raise InputError(f"corpus: no training clips for sources={sources!r}")
+    return clips, tuple(MOTION_LABELS), tuple(STYLES)
+
+
+def canonical_windows(frames: BodyFrames, n_seed: int) -> BodyFrames:
+    rotation, origin = heading_frame(frames.joints[:, n_seed - 1])
+    return frames.to_canonical(rotation, origin)
+
+
+def fit_normaliser(data: WindowSet, length: int, n_seed: int, generator: torch.Generator, n: int = 20000) -> Normaliser:
+    starts = data.valid_starts(length)
+    pick = starts[torch.randint(len(starts), (min(n, len(starts)),), generator=generator)]
+    frames, _, _ = data.gather(pick, length)
+    return Normaliser.fit(frames_to_features(canonical_windows(frames, n_seed)))
+
+
+def build_seed_bank(clips, labels: tuple[str, ...], n_seed: int, per_label: int, seed: int) -> dict:
+    """Real seed frames per label from the middle of labelled runs of the training clips."""
+    rng = np.random.default_rng(seed)
+    bank = {}
+    for li, name in enumerate(labels):
+        candidates = [(c, t) for c in clips for t in np.flatnonzero(np.asarray(c.labels) == li) if t >= n_seed - 1]
+        if not candidates:
+            continue
+        picks = [candidates[i] for i in rng.choice(len(candidates), min(per_label, len(candidates)), replace=False)]
+        s = [slice(t - n_seed + 1, t + 1) for _, t in picks]
+        bank[name] = {
+            "trans": torch.tensor(np.stack([np.asarray(c.trans)[x] for (c, _), x in zip(picks, s)]), dtype=torch.float32),
+            "root_orient": torch.tensor(np.stack([np.asarray(c.root_orient)[x] for (c, _), x in zip(picks, s)]), dtype=torch.float32),
+            "pose_body": torch.tensor(np.stack([np.asarray(c.pose_body)[x] for (c, _), x in zip(picks, s)]), dtype=torch.float32),
+            "betas": torch.tensor(np.stack([np.asarray(c.betas) for c, _ in picks]), dtype=torch.float32),
+            "clips": [c.name for c, _ in picks],
+        }
+    return bank
+
+
+def plot_losses(history: list[dict], path: Path, title: str) -> None:
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    it = np.array([h["iter"] for h in history])
+    fig, axes = plt.subplots(1, 3, figsize=(13, 3.6))
+    for ax, key, label in ((axes[0], "total", "total loss"), (axes[1], "joint_m", "joint error (m)"),
+                           (axes[2], "kl", "KL per latent dim")):
+        values = np.array([h[key] for h in history])
+        ax.plot(it, values, lw=0.6, alpha=0.4)
+        if len(values) > 20:
+            k = max(5, len(values) // 50)
+            ax.plot(it[k - 1:], np.convolve(values, np.ones(k) / k, mode="valid"), lw=1.5)
+        ax.set_yscale("log")
+        ax.set_xlabel("iteration")
+        ax.set_title(label)
+        stage2 = [h["iter"] for h in history if h["stage"] == 2]
+        if stage2:
+            ax.axvline(stage2[0], color="k", ls="--", lw=0.8)
+    fig.suptitle(title + " (dashed: start of rollout fine-tuning)")
+    fig.tight_layout()
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fig.savefig(path, dpi=90)
+    plt.close(fig)
+
+
+class Trainer:
+    def __init__(self, args, data: WindowSet, labels: tuple[str, ...], styles: tuple[str, ...]):
+        self.args = args
+        self.data = data
+        self.labels = labels
+        self.styles = styles
+        self.config = ModelConfig(frame_dim=201, param_dim=135, n_labels=len(labels), n_styles=len(styles),
+                                  z_dim=args.z_dim)
+        c = self.config
+        self.generator = torch.Generator().manual_seed(args.seed)
+        torch.manual_seed(args.seed)
+        self.net = MotionPrimitiveNet(self.config)
+        self.net.normaliser = fit_normaliser(data, c.n_frames, c.n_seed, self.generator)
+        self.optimizer = torch.optim.AdamW(self.net.parameters(), lr=args.lr, weight_decay=1e-4)
+        self.total_iters = args.single_iters + args.rollout_iters
+        self.iteration = 0
+        self.history: list[dict] = []
+        self.elapsed = 0.0
+        self.weights = LossWeights()
+        lengths = {1: c.n_frames, 2: c.n_seed + args.rollout_primitives * c.n_future}
+        self.starts = {s: data.valid_starts(n) for s, n in lengths.items()}
+        self.sample_weights = {s: balanced_weights(data, st, c.n_seed + c.n_future // 2, c.n_labels)
+                               for s, st in self.starts.items()}
+        self.lengths = lengths
+
+    # -------------------------------------------------------------- state
+    def state(self) -> dict:
+        return {"net": self.net.state_dict(), "optimizer": self.optimizer.state_dict(), "iteration": self.iteration,
+                "history": self.history, "elapsed": self.elapsed, "generator": self.generator.get_state(),
+                "torch_rng": torch.get_rng_state(), "config": self.config.to_dict(), "args": vars(self.args)}
+
+    def load_state(self, state: dict) -> None:
+        self.net.load_state_dict(state["net"])
+        self.optimizer.load_state_dict(state["optimizer"])
+        self.iteration, self.history, self.elapsed = state["iteration"], state["history"], state["elapsed"]
+        self.generator.set_state(state["generator"])
+        torch.set_rng_state(state["torch_rng"])
+
+    def save_checkpoint(self) -> None:
+        path = checkpoint_path(self.args.out)
+        path.parent.mkdir(parents=True, exist_ok=True)
+        tmp = path.with_suffix(".tmp")
+        torch.save(self.state(), tmp)
+        tmp.replace(path)
+
+    # -------------------------------------------------------------- one iteration
+    def learning_rate(self) -> float:
+        # cosine decay to 5 % over the whole run; rollout fine-tuning continues the same curve
+        progress = self.iteration / max(1, self.total_iters)
+        return self.args.lr * (0.05 + 0.95 * 0.5 * (1 + math.cos(math.pi * progress)))
+
+    def draw_batch(self, stage: int):
+        pick = torch.multinomial(self.sample_weights[stage], self.args.batch, replacement=True, generator=self.generator)
+        starts = self.starts[stage][pick]
+        frames, frame_labels, clips = self.data.gather(starts, self.lengths[stage])
+        styles = self.data.clip_style[clips].clone()
+        drop_style = torch.rand(len(styles), generator=self.generator) < STYLE_DROPOUT
+        styles[drop_style] = self.config.n_styles
+        return frames, frame_labels, styles, self.data.clip_betas[clips]
+
+    def primitive_labels(self, frame_labels: torch.Tensor, k: int) -> torch.Tensor:
+        c = self.config
+        labels = frame_labels[:, k * c.n_future + c.n_seed + c.n_future // 2].clone()
+        drop = torch.rand(len(labels), generator=self.generator) < LABEL_DROPOUT
+        labels[drop] = c.n_labels
+        return labels
+
+    def train_step(self) -> dict:
+        c = self.config
+        stage = 1 if self.iteration < self.args.single_iters else 2
+        frames, frame_labels, styles, betas = self.draw_batch(stage)
+        n_primitives = 1 if stage == 1 else self.args.rollout_primitives
+        kl_scale = min(1.0, self.iteration / max(1.0, 0.2 * self.args.single_iters))
+        current = frames.slice(slice(0, c.n_seed))
+        totals: dict[str, torch.Tensor] = {}
+        for k in range(n_primitives):
+            window = frames.slice(slice(k * c.n_future, k * c.n_future + c.n_frames))
+            target = canonical_windows(window, c.n_seed)
+            labels = self.primitive_labels(frame_labels, k)
+            mu, logvar = self.net.encode_canonical(target, labels, styles)
+            z = mu + torch.randn(mu.shape, generator=self.generator) * (0.5 * logvar).exp()
+            result = self.net.step(current, betas, z, labels, styles)
+            terms = primitive_losses(result.decoded_canonical, target, self.net.normaliser, mu, logvar,
+                                     self.weights, kl_scale)
+            for name, value in terms.items():
+                totals[name] = totals.get(name, 0.0) + value / n_primitives
+            # the next primitive starts from the model's own last frames: this is what teaches it
+            # to recover from its own errors in long rollouts
+            current = BodyFrames.cat([current, result.future_world]).slice(slice(-c.n_seed, None))
+        for group in self.optimizer.param_groups:
+            group["lr"] = self.learning_rate()
+        self.optimizer.zero_grad(set_to_none=True)
+        totals["total"].backward()
+        torch.nn.utils.clip_grad_norm_(self.net.parameters(), 1.0)
+        self.optimizer.step()
+        return {"iter": self.iteration, "stage": stage, **{k: float(v.detach()) for k, v in totals.items()}}
+
+    # -------------------------------------------------------------- loop
+    def run(self) -> None:
+        from tqdm import tqdm
+        stop = {"now": False}
+
+        def request_stop(signum, frame):
+            stop["now"] = True
+
+        previous = signal.signal(signal.SIGINT, request_stop)
+        signal.signal(signal.SIGTERM, request_stop)
+        last_save = time.monotonic()
+        start = time.monotonic() - self.elapsed
+        bar = tqdm(total=self.total_iters, initial=self.iteration, desc="train", mininterval=5.0, file=sys.stdout)
+        try:
+            while self.iteration < self.total_iters and not stop["now"]:
+                record = self.train_step()
+                self.iteration += 1
+                self.history.append(record)
+                bar.update(1)
+                if self.iteration % 20 == 0:
+                    bar.set_postfix(stage=record["stage"], loss=f"{record['total']:.3f}",
+                                    joint_cm=f"{100 * record['joint_m']:.2f}", kl=f"{record['kl']:.2f}")
+                self.elapsed = time.monotonic() - start
+                if time.monotonic() - last_save > 60 * self.args.checkpoint_minutes:
+                    self.save_checkpoint()
+                    plot_losses(self.history, self.args.out.with_suffix(".loss.png"), self.args.out.name)
+                    last_save = time.monotonic()
+        finally:
+            bar.close()
+            signal.signal(signal.SIGINT, previous)
+            self.elapsed = time.monotonic() - start
+            self.save_checkpoint()
+        if stop["now"]:
+            print(f"interrupted at iteration {self.iteration}; checkpoint {checkpoint_path(self.args.out)}; "
+                  f"continue with --resume")
+
+
+def main(argv=None) -> int:
+    args = parse_args(argv)
+    torch.set_num_threads(args.threads)
+    random.seed(args.seed)
+    np.random.seed(args.seed)
+    t0 = time.monotonic()
+    clips, labels, styles = load_training_clips(args.sources, args.max_clips)
+    data = build_window_set(clips, styles, labels, time_warp=not args.no_time_warp)
+    print(f"{len(clips)} clips, {len(data.pelvis)} frames with time warps, data ready in {time.monotonic() - t0:.0f} s")
+    trainer = Trainer(args, data, labels, styles)
+    ckpt = checkpoint_path(args.out)
+    if args.resume:
+        if not ckpt.is_file():
+            raise InputError(f"--resume: no checkpoint at {ckpt}")
+        trainer.load_state(torch.load(ckpt, map_location="cpu", weights_only=False))
+        print(f"resumed at iteration {trainer.iteration} ({trainer.elapsed / 60:.1f} min trained)")
+    trainer.run()
+    if trainer.iteration < trainer.total_iters:
+        return 130
+    plot_losses(trainer.history, args.out.with_suffix(".loss.png"), args.out.name)
+    sources = sorted({c.source for c in clips})
+    meta = {"training_command": "python -m core.motion.train " + " ".join(argv if argv is not None else sys.argv[1:]),
+            "seed": args.seed, "sources": sources, "n_clips": len(clips), "n_frames": int(len(data.pelvis)),
+            "iterations": trainer.iteration, "training_minutes": round(trainer.elapsed / 60, 1),
+            "threads": args.threads, "final_losses": {k: v for k, v in trainer.history[-1].items()}}
+    bank = build_seed_bank(clips, labels, trainer.config.n_seed, 16, args.seed)
+    model = MotionPrimitiveModel(trainer.net, labels, styles, meta, bank)
+    model.save(args.out)
+    args.out.with_suffix(".json").write_text(json.dumps(meta, indent=2))
+    print(f"saved {args.out} ({args.out.stat().st_size / 1e6:.1f} MB) after {trainer.elapsed / 60:.1f} min of training")
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
