@@ -1,0 +1,2 @@
+"""Blender extension entry point: the add-on itself lives in blender_addon/."""
+from .blender_addon import register, unregister  # noqa: F401
