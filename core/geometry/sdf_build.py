@@ -1,0 +1,114 @@
+"""Builds an object's SDF grid (value and gradient over its box plus a margin) and caches it.
+
+Default backend: "igl" (exact distance, generalized-winding-number sign). Measured in
+docs/BENCHMARKS.md (section "SDF grids", benchmarks/bench_sdf.py) against an exact reference
+on generated furniture and on open, non-manifold and holed meshes:
+- igl's error at the grid nodes is at the level of float rounding and its sign is wrong only
+  within about a millimetre of the surface, on closed and broken meshes alike; a 128^3 grid
+  of procedural furniture takes a few seconds on two cores;
+- mesh_to_sdf's "sample" method (the one that works without an OpenGL context) overestimates
+  distance by the spacing of its surface samples, its normal vote gets the sign wrong near
+  thin parts and wherever faces are not consistently oriented, and it is several times
+  slower; its "scan" method only works where EGL or OSMesa is available and is slower still.
+So mesh_to_sdf stays as the seed's reference behaviour and igl is what everything uses.
+
+Cache: `cache_dir()/"sdf"/<name>-<key>.npz`, the key hashing the mesh's vertices and
+triangles and every parameter that changes the result, so an edited object or a changed
+parameter never reads a stale grid.
+"""
+from __future__ import annotations
+
+import hashlib
+import json
+import re
+from pathlib import Path
+
+import numpy as np
+import trimesh
+
+from core.errors import InputError
+from core.geometry.mesh_checks import mesh_arrays
+from core.geometry.sdf_backends import BACKENDS, signed_distance
+from core.geometry.sdf_grid import FORMAT_VERSION, SDFGrid, grid_node_positions
+from core.paths import cache_dir
+
+DEFAULT_BACKEND = "igl"
+DEFAULT_RESOLUTION = 128
+# Half a metre matches the +-0.5 m clip of the interaction observation: within the margin every
+# value that survives clipping is computed, beyond it the outside extension is exact after clipping.
+DEFAULT_MARGIN = 0.5
+
+
+def _object_name(mesh: trimesh.Trimesh, name: str | None) -> str:
+    if name:
+        return name
+    metadata = getattr(mesh, "metadata", None) or {}
+    return str(metadata.get("name") or "mesh")
+
+
+def _check_parameters(name: str, resolution, margin, backend) -> None:
+    if backend not in BACKENDS:
+        raise InputError(f"object '{name}': unknown SDF backend '{backend}' (use one of {BACKENDS})")
+    if not isinstance(resolution, (int, np.integer)) or resolution < 2:
+        raise InputError(f"object '{name}': SDF resolution must be an integer >= 2, got {resolution!r}")
+    if not np.isfinite(margin) or margin <= 0:
+        raise InputError(f"object '{name}': SDF margin must be a positive number of metres, got {margin!r}")
+
+
+def compute_sdf_grid(mesh: trimesh.Trimesh, resolution: int = DEFAULT_RESOLUTION, margin: float = DEFAULT_MARGIN,
+                     backend: str = DEFAULT_BACKEND, include_floor: bool = True, name: str | None = None,
+                     progress: bool = True, **backend_options) -> SDFGrid:
+    """Signed distance and gradient of `mesh` (world frame, Z up, floor at z = 0) on a
+    resolution^3 grid over its bounding box grown by `margin` on every side.
+
+    `backend_options` go to core.geometry.sdf_backends.signed_distance (e.g. sign= for igl,
+    surface_point_method= or sample_point_count= for mesh_to_sdf).
+    """
+    name = _object_name(mesh, name)
+    _check_parameters(name, resolution, margin, backend)
+    vertices, _ = mesh_arrays(mesh, name)
+    box_min = vertices.min(axis=0) - margin
+    box_max = vertices.max(axis=0) + margin
+    nodes = grid_node_positions(box_min, box_max, int(resolution)).reshape(-1, 3)
+    values, gradients = signed_distance(mesh, nodes, backend=backend, include_floor=include_floor, name=name,
+                                        progress=progress, **backend_options)
+    r = int(resolution)
+    return SDFGrid(values=values.reshape(r, r, r), gradients=gradients.reshape(r, r, r, 3),
+                   box_min=box_min, box_max=box_max, include_floor=include_floor, backend=backend, name=name)
+
+
+def sdf_cache_key(mesh: trimesh.Trimesh, name: str, **parameters) -> str:
+    vertices, faces = mesh_arrays(mesh, name)
+    digest = hashlib.sha256()
+    digest.update(vertices.tobytes())
+    digest.update(faces.tobytes())
+    digest.update(json.dumps({"format": FORMAT_VERSION, **parameters}, sort_keys=True, default=str).encode())
+    return digest.hexdigest()[:20]
+
+
+def sdf_cache_path(mesh: trimesh.Trimesh, name: str, **parameters) -> Path:
+    safe = re.sub(r"[^A-Za-z0-9_.-]+", "_", name)[:60] or "mesh"
+    return cache_dir() / "sdf" / f"{safe}-{sdf_cache_key(mesh, name, **parameters)}.npz"
+
+
+def cached_sdf_grid(mesh: trimesh.Trimesh, resolution: int = DEFAULT_RESOLUTION, margin: float = DEFAULT_MARGIN,
+                    backend: str = DEFAULT_BACKEND, include_floor: bool = True, name: str | None = None,
+                    progress: bool = True, **backend_options) -> SDFGrid:
+    """compute_sdf_grid, read from the disk cache when the same mesh and parameters were done before."""
+    name = _object_name(mesh, name)
+    _check_parameters(name, resolution, margin, backend)
+    path = sdf_cache_path(mesh, name, resolution=int(resolution), margin=float(margin), backend=backend,
+                          include_floor=bool(include_floor), **backend_options)
+    if path.exists():
+        try:
+            return SDFGrid.load(path)
+        except InputError:
+            path.unlink(missing_ok=True)  # a damaged cache entry is rebuilt, not reported
+    grid = compute_sdf_grid(mesh, resolution, margin, backend, include_floor, name, progress, **backend_options)
+    grid.save(path)
+    return grid
+
+
+def object_sdf_grid(obj, **options) -> SDFGrid:
+    """The cached SDF grid of a core.scene.model.SceneObject, named after it."""
+    return cached_sdf_grid(obj.mesh, name=obj.name, **options)
