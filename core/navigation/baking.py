@@ -108,16 +108,28 @@ def _pynavmesh_version() -> str:
 class SceneNavigation:
     """Both navmeshes of a scene, and the scene itself (to name the object a point is in)."""
 
-    def __init__(self, scene: Scene, path_mesh: NavMesh, tight_mesh: NavMesh):
+    def __init__(self, scene: Scene, path_mesh: NavMesh, tight_mesh: NavMesh | None = None,
+                 tight_params: BakeParams = TIGHT_PARAMS, use_cache: bool = True):
         self.scene = scene
         self.path_mesh = path_mesh
-        self.tight_mesh = tight_mesh
+        self._tight_mesh = tight_mesh
+        self._tight_params, self._use_cache = tight_params, use_cache
         self.floor_z = floor_height(scene)
 
     @classmethod
     def build(cls, scene: Scene, path_params: BakeParams = PATH_PARAMS, tight_params: BakeParams = TIGHT_PARAMS,
-              use_cache: bool = True) -> "SceneNavigation":
-        return cls(scene, bake_navmesh(scene, path_params, use_cache), bake_navmesh(scene, tight_params, use_cache))
+              use_cache: bool = True, tight: bool = True) -> "SceneNavigation":
+        """Bake (or load from the cache) both navmeshes. tight=False defers the tight one, the
+        slower bake, to the first use of `tight_mesh` (path planning alone does not need it)."""
+        path_mesh = bake_navmesh(scene, path_params, use_cache)
+        tight_mesh = bake_navmesh(scene, tight_params, use_cache) if tight else None
+        return cls(scene, path_mesh, tight_mesh, tight_params, use_cache)
+
+    @property
+    def tight_mesh(self) -> NavMesh:
+        if self._tight_mesh is None:
+            self._tight_mesh = bake_navmesh(self.scene, self._tight_params, self._use_cache)
+        return self._tight_mesh
 
     @property
     def footprints(self):
