@@ -259,24 +259,26 @@ def _find_floor(path: Path, raw: list[_RawObject], axis: str):
 
 def _refuse_upright_floor(path: Path, raw, axis: str, lo, hi) -> None:
     """A big plane that stands upright and spans the scene's two largest extents is a floor
-    loaded with the wrong up axis, not a wall."""
+    read with the wrong up axis. Walls are told apart by their company: a room's walls face
+    both X and Y, a fallen floor has no partner facing the other way."""
     extent = hi - lo
     span = np.sort(extent)[-2:].prod()
-    best_area, best_normal, horizontal = 0.0, None, 0.0
+    facing = np.zeros((2, 2))  # [axis x/y, sign +/-] -> area of upright faces
+    horizontal = 0.0
     for obj in raw:
         _, normal, area = _face_geometry(obj)
         horizontal += float(area[np.abs(normal[:, 2]) > HORIZONTAL_NZ].sum())
-        upright = np.abs(normal[:, 2]) < 1 - HORIZONTAL_NZ
         for k in range(2):
-            for sign in (1, -1):
-                mask = upright & (sign * normal[:, k] > HORIZONTAL_NZ)
-                if mask.any() and area[mask].sum() > best_area:
-                    best_area = float(area[mask].sum())
-                    best_normal = ("+" if sign > 0 else "-") + "XY"[k]
-    if best_normal and best_area >= 0.5 * span and best_area > 4 * horizontal:
+            facing[k, 0] += float(area[normal[:, k] > HORIZONTAL_NZ].sum())
+            facing[k, 1] += float(area[normal[:, k] < -HORIZONTAL_NZ].sum())
+    k, sign = np.unravel_index(np.argmax(facing), facing.shape)
+    best = facing[k, sign]
+    across = facing[1 - k].max()
+    if best >= 0.5 * span and best > 2 * horizontal and across < 0.3 * best:
         other = "Y" if axis == "Z" else "Z"
-        raise SceneError(f"{path}: no floor found: the largest flat surface ({best_area:.3g} m²) "
-                         f"stands upright, facing {best_normal}, and nothing horizontal is "
+        direction = ("+" if sign == 0 else "-") + "XY"[k]
+        raise SceneError(f"{path}: no floor found: the largest flat surface ({best:.3g} m²) "
+                         f"stands upright, facing {direction}, and nothing horizontal is "
                          f"large enough. The file is probably {other}-up: pass "
                          f"up_axis='{other}'.")
 
