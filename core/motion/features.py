@@ -69,8 +69,9 @@ def params_to_frames(params: torch.Tensor, betas: torch.Tensor) -> BodyFrames:
     """
     b, t = params.shape[:2]
     pelvis = params[..., PELVIS_SLICE]
-    root = kinematics.matrix_from_6d(params[..., ROOT_SLICE])
-    pose = kinematics.matrix_from_6d(params[..., POSE_SLICE].reshape(b, t, N_BODY, 6))
+    # one conversion call for all 22 rotations: at batch 1 the per-call overhead dominates
+    rotations = kinematics.matrix_from_6d(params[..., ROOT_SLICE.start:POSE_SLICE.stop].reshape(b, t, N_BODY + 1, 6))
+    root, pose = rotations[:, :, 0], rotations[:, :, 1:]
     joints = kinematics.joints_from_matrices(root, pose, pelvis, betas)
     return BodyFrames(pelvis, root, pose, joints)
 

@@ -239,7 +239,7 @@ class MotionPrimitiveModel:
                             z=None if z is None else torch.as_tensor(z, dtype=torch.float32)[None],
                             generator=generator)
 
-    @torch.no_grad()
+    @torch.inference_mode()
     def rollout(self, seed: SeedFrames, labels, n_primitives: int | None = None, style=ANY,
                 z: torch.Tensor | Callable | None = None, generator: torch.Generator | None = None,
                 progress: bool = False) -> GeneratedMotion:

@@ -42,8 +42,9 @@ def joints_from_matrices(root: torch.Tensor, pose: torch.Tensor, pelvis: torch.T
     b, t = root.shape[:2]
     rest_pelvis = rest_joints(betas)[:, 0].to(pelvis.dtype)
     trans = (pelvis - rest_pelvis[:, None, :]).reshape(b * t, 3)
-    root_aa = matrix_to_axis_angle(root).reshape(b * t, 3)
-    pose_aa = matrix_to_axis_angle(pose).reshape(b * t, 63)
+    axis_angle = matrix_to_axis_angle(torch.cat([root[:, :, None], pose], dim=2))  # one call for 22
+    root_aa = axis_angle[:, :, 0].reshape(b * t, 3)
+    pose_aa = axis_angle[:, :, 1:].reshape(b * t, 63)
     flat_betas = betas[:, None, :].expand(b, t, betas.shape[-1]).reshape(b * t, -1).to(pelvis.dtype)
     kin = forward_kinematics(body_model(), root_aa, pose_aa, trans, flat_betas)
     return kin.positions.reshape(b, t, 22, 3)

@@ -20,6 +20,7 @@ BLEND_FRAMES = 5
 class StepResult:
     future_world: BodyFrames      # (B, n_future) the new frames, world coordinates
     decoded_canonical: BodyFrames  # (B, n_seed + n_future) seed re-decoded + blended future, canonical
+                                   # (in eval mode only the n_future new frames)
     rotation: torch.Tensor        # (B, 3, 3) canonical -> world
     origin: torch.Tensor          # (B, 3)
 
@@ -65,9 +66,12 @@ class MotionPrimitiveNet(torch.nn.Module):
         params = self.normaliser.denormalise_params(decoded)
         if blend:
             params = blend_seam(params, seed_features[:, -1, :PARAM_DIM], c.n_seed)
-        frames_c = params_to_frames(params, betas)
-        future_world = frames_c.slice(slice(c.n_seed, None)).to_world(rotation, origin)
-        return StepResult(future_world, frames_c, rotation, origin)
+        if self.training:
+            frames_c = params_to_frames(params, betas)
+            future_c = frames_c.slice(slice(c.n_seed, None))
+        else:  # the re-decoded seed frames only matter for the training loss
+            future_c = frames_c = params_to_frames(params[:, c.n_seed:], betas)
+        return StepResult(future_c.to_world(rotation, origin), frames_c, rotation, origin)
 
 
 __all__ = ["MotionPrimitiveNet", "StepResult", "blend_seam", "BLEND_FRAMES",
