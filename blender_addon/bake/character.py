@@ -6,13 +6,22 @@ is the asset's Z-up world frame and baked motion lands where the core put it."""
 import bpy
 import numpy as np
 
-from .body_asset_reader import BodyAsset, load_body_asset
+from ...core import errors
+from ...core.body.blender_asset import BodyAsset, load_body_asset
 
-# Custom properties on the armature object: what the bake and the export need to know.
+# Custom properties on the armature object: the parts of the body asset that the bake and
+# the export need, kept in the .blend so that a saved file bakes and exports without the asset
+# file it was built from.
 PROP_ASSET = "dimos_body_asset"
 PROP_JOINTS = "dimos_joint_names"
+PROP_PARENTS = "dimos_parents"
+PROP_REST_JOINTS = "dimos_rest_joints"
 PROP_BETAS = "dimos_betas"
 PROP_GENDER = "dimos_gender"
+PROP_FRAME_ROTATION = "dimos_frame_rotation"
+PROP_FRAME_OFFSET = "dimos_frame_offset"
+PROP_RELAXED_HANDS = "dimos_relaxed_hand_pose"
+PROP_SOURCE = "dimos_body_source"
 
 # Bones shorter than this are deleted by Blender when leaving edit mode; leaf bones (no child
 # to point at) get at least this length.
@@ -112,16 +121,55 @@ def build_character(context, body_asset_path, name: str = "SMPLX") -> bpy.types.
     armature = _build_armature_data(context, name, asset)
     armature.data.display_type = "STICK"
     armature.show_in_front = True
-    armature[PROP_ASSET] = str(body_asset_path)
-    armature[PROP_JOINTS] = list(asset.joint_names)
-    armature[PROP_BETAS] = [float(b) for b in asset.betas]
-    armature[PROP_GENDER] = asset.gender
+    _store_asset(armature, asset, body_asset_path)
     _build_body_mesh(context, f"{name}_body", asset, armature)
     return armature
 
 
+def _floats(array) -> list:
+    return [float(v) for v in np.asarray(array, dtype=np.float64).ravel()]
+
+
+def _store_asset(armature, asset: BodyAsset, path) -> None:
+    armature[PROP_ASSET] = str(path)
+    armature[PROP_JOINTS] = list(asset.joint_names)
+    armature[PROP_PARENTS] = [int(p) for p in asset.parents]
+    armature[PROP_REST_JOINTS] = _floats(asset.rest_joints)
+    armature[PROP_BETAS] = _floats(asset.betas)
+    armature[PROP_GENDER] = asset.gender
+    armature[PROP_FRAME_ROTATION] = _floats(asset.frame_rotation)
+    armature[PROP_FRAME_OFFSET] = _floats(asset.frame_offset)
+    armature[PROP_RELAXED_HANDS] = _floats(asset.relaxed_hand_pose)
+    armature[PROP_SOURCE] = asset.source
+
+
+def is_character(obj) -> bool:
+    """Whether `obj` is an SMPL-X armature built by build_character."""
+    return obj is not None and obj.type == "ARMATURE" and PROP_JOINTS in obj and PROP_REST_JOINTS in obj
+
+
 def joint_names_of(armature: bpy.types.Object) -> list:
     """The asset's joint order as stored on a built character."""
-    if PROP_JOINTS not in armature:
-        raise ValueError(f"object '{armature.name}' is not an SMPL-X character built by this add-on")
-    return list(armature[PROP_JOINTS])
+    return list(skeleton_asset_of(armature).joint_names)
+
+
+def skeleton_asset_of(armature: bpy.types.Object) -> BodyAsset:
+    """The body asset a character was built from, without its mesh (what the bake's
+    conversions need: joints, rest pose, frame, betas and relaxed hands)."""
+    if not is_character(armature):
+        raise errors.InputError(f"object '{getattr(armature, 'name', armature)}' is not an SMPL-X character "
+                                "built by DIMOS Director")
+    names = tuple(str(n) for n in armature[PROP_JOINTS])
+    count = len(names)
+    empty = np.zeros((0, 4), dtype=np.int64)
+    return BodyAsset(
+        joint_names=names, parents=np.array(list(armature[PROP_PARENTS]), dtype=np.int64),
+        rest_joints=np.array(list(armature[PROP_REST_JOINTS])).reshape(count, 3),
+        vertices=np.zeros((0, 3)), faces=np.zeros((0, 3), dtype=np.int64), skin_joints=empty,
+        skin_weights=np.zeros((0, 4)), betas=np.array(list(armature[PROP_BETAS])),
+        gender=str(armature[PROP_GENDER]),
+        frame_rotation=np.array(list(armature[PROP_FRAME_ROTATION])).reshape(3, 3),
+        frame_offset=np.array(list(armature[PROP_FRAME_OFFSET])),
+        relaxed_hand_pose=np.array(list(armature[PROP_RELAXED_HANDS])).reshape(30, 3),
+        source=str(armature.get(PROP_SOURCE, "")),
+    )

@@ -6,7 +6,7 @@ samples, translation is interpolated linearly. The bake never extrapolates past 
 last sample, so a motion of N samples at rate r covers floor((N - 1) / r * fps) + 1 frames."""
 import numpy as np
 
-from .core_link import rotations
+from ...core.body import rotations
 
 # A scene frame landing this close to the last sample (in seconds) still shows it, so that
 # float rounding of (N - 1) / r * fps never drops the final frame (30 -> 60 fps lands exactly).
