@@ -1,0 +1,1 @@
+"""Pictures for people: top-down views of rooms, navmeshes, paths and walkability maps."""
