@@ -32,7 +32,9 @@ def goal_location(goal) -> tuple:
     """A goal's world position: its marker's if the marker still exists, else the stored one."""
     marker = goal.marker
     if marker is not None and marker.name in bpy.data.objects:
-        return tuple(marker.matrix_world.translation)
+        # matrix_world lags until the depsgraph is evaluated; an unparented marker's location
+        # is its world position right away.
+        return tuple(marker.location if marker.parent is None else marker.matrix_world.translation)
     return tuple(goal.location)
 
 

@@ -82,6 +82,7 @@ def directions_from_scene(scene, steps=None) -> Directions:
 def export_job_inputs(context, job_dir: Path, directions: Directions = None) -> Path:
     """Scene and directions into job_dir; returns the directions file."""
     job_dir = Path(job_dir)
+    context.view_layer.update()  # objects added or moved by scripts since the last redraw
     directions = directions or directions_from_scene(context.scene)
     character = context.scene.dimos.character.placed
     export_scene(context, job_dir / SCENE_FOLDER, character)

@@ -20,5 +20,8 @@ def run_body(job_dir: Path, inputs: dict, progress) -> dict:
     from ..body.blender_asset import export_body_asset
 
     progress.report("body", 0.2, "building the skinned body for the shape")
-    path = export_body_asset(job_dir / BODY_FILE, betas=[float(b) for b in betas])
+    model_path = inputs.get("model_path")
+    if model_path is not None and not isinstance(model_path, str):
+        raise InputError(f"{job_dir / 'job.json'}: inputs.model_path must be a file path or null, got {model_path!r}")
+    path = export_body_asset([float(b) for b in betas], job_dir / BODY_FILE, model_path=model_path, gender=gender)
     return {"body": Path(path).name}

@@ -10,13 +10,13 @@ import numpy as np
 from ..errors import InputError, NavigationError
 from . import directions as directions_mod
 from .job_files import write_json_atomic
-from .scene_from_export import load_exported_scene
 
 PLAN_FILE = "plan.json"
 
 
 def run_plan(job_dir: Path, inputs: dict, progress) -> dict:
     from ..navigation import SceneNavigation, find_path, path_length
+    from ..scene.loading import load_scene
 
     name = inputs.get("directions")
     if not isinstance(name, str):
@@ -26,7 +26,9 @@ def run_plan(job_dir: Path, inputs: dict, progress) -> dict:
     if directions.scene is None:
         raise InputError(f"{directions_path}: field 'scene' is required to plan (the exported scene)")
     progress.report("scene", 0.05, "reading the exported scene")
-    scene = load_exported_scene(directions_path.parent / directions.scene)
+    scene = load_scene(directions_path.parent / directions.scene)
+    # The loader puts the floor at z = 0; paths go back to the exported scene's frame.
+    floor_offset = float(scene.metadata.get("floor_offset", 0.0))
     progress.report("navmesh", 0.1, f"baking the navmeshes of {len(scene.objects)} objects")
     nav = SceneNavigation.build(scene)
     progress.report("paths", 0.8, "finding the paths")
@@ -38,7 +40,7 @@ def run_plan(job_dir: Path, inputs: dict, progress) -> dict:
     except NavigationError as exc:
         snapped = find_path(nav, start, start, snap=True)[0]
         problems.append({"step": None, "goal": None, "message": f"the character's {_for_user(exc)}",
-                         "nearest": snapped.tolist()})
+                         "nearest": _world(snapped[None], floor_offset)[0]})
         start = snapped[:2]
 
     walks = []
@@ -55,8 +57,8 @@ def run_plan(job_dir: Path, inputs: dict, progress) -> dict:
                 path = find_path(nav, position, goal, snap=True)
                 problems.append({"step": index, "goal": goal_index,
                                  "message": f"step {index + 1}, goal {goal_index + 1}: {_for_user(exc)}",
-                                 "nearest": path[-1].tolist()})
-            segments.append({"goal": goal_index, "points": path.tolist(), "length": path_length(path)})
+                                 "nearest": _world(path[-1:], floor_offset)[0]})
+            segments.append({"goal": goal_index, "points": _world(path, floor_offset), "length": path_length(path)})
             position = path[-1][:2]
         walks.append({"step": index, "segments": segments})
     write_json_atomic(job_dir / PLAN_FILE, {
@@ -70,3 +72,9 @@ def run_plan(job_dir: Path, inputs: dict, progress) -> dict:
 def _for_user(exc: NavigationError) -> str:
     # The navigation message also addresses programmers (snap=True); the panel offers a Snap button.
     return str(exc).replace(", or pass snap=True to do it automatically", "")
+
+
+def _world(points: np.ndarray, floor_offset: float) -> list:
+    points = np.array(points, dtype=np.float64)
+    points[:, 2] += floor_offset
+    return points.tolist()

@@ -42,7 +42,8 @@ def run(job_dir: Path, stream=None) -> int:
     log.addHandler(handler)
     log.setLevel(logging.INFO)
     progress = Progress(job_dir, stream)
-    previous = signal.signal(signal.SIGTERM, lambda *_: _request_cancel(progress))
+    stop = _StopOnSignal(progress)
+    previous = signal.signal(signal.SIGTERM, stop)
     kind = "?"
     started = time.perf_counter()
     try:
@@ -56,12 +57,16 @@ def run(job_dir: Path, stream=None) -> int:
         progress.report("start", 0.0, f"{kind} job started")
         outputs = getattr(module, func_name)(job_dir, inputs, progress)
         progress.report("done", 1.0, f"{kind} job finished in {time.perf_counter() - started:.1f} s")
+        stop.armed = False  # from here on a SIGTERM must not interrupt writing the result
         return _finish(job_dir, kind, "ok", jf.EXIT_OK, "", outputs or {})
     except JobCancelled as exc:
+        stop.armed = False
         return _finish(job_dir, kind, "cancelled", jf.EXIT_CANCELLED, str(exc))
     except DimosError as exc:
+        stop.armed = False
         return _finish(job_dir, kind, "error", jf.EXIT_ERROR, str(exc))
     except Exception as exc:  # noqa: BLE001 - the last line of defence: log it, say it plainly
+        stop.armed = False
         log.error("unexpected failure:\n%s", traceback.format_exc())
         message = (f"the {kind} job failed unexpectedly ({type(exc).__name__}: {exc}); "
                    f"details are in {job_dir / jf.LOG_FILE}")
@@ -72,10 +77,21 @@ def run(job_dir: Path, stream=None) -> int:
         handler.close()
 
 
-def _request_cancel(progress: Progress) -> None:
-    # Raising from the handler would interrupt arbitrary code (even a file write); the flag
-    # stops the job cleanly at its next progress report instead.
-    progress.cancel_requested = True
+class _StopOnSignal:
+    """SIGTERM handler: stop the job now (a navmesh bake can run for seconds between progress
+    reports). Every file the jobs write is written atomically (temporary name, then rename),
+    so stopping mid-way leaves no half-written output; once the result is being written the
+    handler only sets the flag."""
+
+    def __init__(self, progress: Progress):
+        self.progress = progress
+        self.armed = True
+
+    def __call__(self, *_):
+        self.progress.cancel_requested = True
+        if self.armed:
+            self.armed = False
+            raise JobCancelled("the job was cancelled")
 
 
 def _unsupported_message(kind: str) -> str:
