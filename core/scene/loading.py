@@ -18,6 +18,7 @@ import trimesh
 from core.errors import InputError, SceneError
 from core.scene.export_format import is_scene_export, read_scene_export
 from core.scene.model import Scene, SceneObject
+from core.scene.surfaces import estimate_surfaces
 
 MESH_SUFFIXES = (".glb", ".gltf", ".obj", ".ply", ".stl", ".off")
 MAX_SCENE_EXTENT = 60.0      # metres; a larger "room" is almost surely in the wrong unit
@@ -103,13 +104,16 @@ def load_scene(path, up_axis: Optional[str] = None, unit_scale: float = 1.0,
     floor_mesh.vertices[:, 2] -= floor_z
 
     names = _unique_names([obj.name for obj in raw])
+    room_centre = floor_mesh.bounds[:, :2].mean(axis=0)  # fronts face the room by default
     objects = []
     for obj, unique in zip(raw, names):
         mesh = trimesh.Trimesh(vertices=obj.vertices, faces=obj.faces, process=False)
         category = obj.category or category_from_name(unique)
         if category == "other":
             category = _category_from_shape(mesh, floor_faces.get(id(obj), 0.0))
-        objects.append(SceneObject(name=unique, mesh=mesh, category=category))
+        surfaces, front = estimate_surfaces(mesh, category, toward=room_centre)
+        objects.append(SceneObject(name=unique, mesh=mesh, category=category,
+                                   surfaces=surfaces, front=front))
     metadata = {"source": str(path), "kind": kind, "up_axis": axis,
                 "unit_scale": float(unit_scale), "floor": how, "floor_offset": float(floor_z)}
     return Scene(objects=objects, floor=floor_mesh, name=name or path.stem, metadata=metadata)
