@@ -23,6 +23,7 @@ from pathlib import Path
 
 import numpy as np
 
+from core.body import rotations
 from core.body.rotations import euler_to_matrix
 from core.errors import InputError
 
@@ -97,18 +98,21 @@ class Bvh:
 
     def forward_kinematics(self, frames: slice | np.ndarray | None = None) -> tuple[np.ndarray, np.ndarray]:
         """Global joint positions (F, J, 3) in file units and global rotations (F, J, 3, 3)."""
-        local_rot, local_trans = self.local_transforms(frames)
-        glob_rot = np.empty_like(local_rot)
-        glob_pos = np.empty_like(local_trans)
-        # Parents always precede their children in a BVH hierarchy (depth-first order).
-        for j, p in enumerate(self.parents):
-            if p < 0:
-                glob_rot[:, j] = local_rot[:, j]
-                glob_pos[:, j] = local_trans[:, j]
-            else:
-                glob_rot[:, j] = glob_rot[:, p] @ local_rot[:, j]
-                glob_pos[:, j] = glob_pos[:, p] + np.einsum("fab,fb->fa", glob_rot[:, p], local_trans[:, j])
-        return glob_pos, glob_rot
+        return chain_transforms(self.parents, *self.local_transforms(frames))
+
+    def resampled_kinematics(self, fps: float) -> tuple[np.ndarray, np.ndarray]:
+        """Global positions and rotations at `fps`, from local rotations interpolated by slerp
+        and translations linearly (frames at 0, 1/fps, ... up to the clip's last frame)."""
+        local_rot, local_trans = self.local_transforms()
+        source_times = np.arange(self.n_frames) * self.frame_time
+        target_times = np.arange(0.0, source_times[-1] + 1e-9, 1.0 / fps)
+        if len(target_times) == len(source_times) and np.allclose(target_times, source_times, atol=1e-6):
+            return chain_transforms(self.parents, local_rot, local_trans)
+        quats = rotations.resample_quaternions(rotations.matrix_to_quaternion(local_rot), source_times, target_times)
+        trans = np.stack([np.interp(target_times, source_times, local_trans[:, j, k])
+                          for j in range(local_trans.shape[1]) for k in range(3)], axis=-1)
+        trans = trans.reshape(len(target_times), local_trans.shape[1], 3)
+        return chain_transforms(self.parents, rotations.quaternion_to_matrix(quats), trans)
 
     def rest_positions(self) -> np.ndarray:
         """Global joint positions (J, 3) of the rest pose (offsets only, no channels)."""
@@ -116,6 +120,21 @@ class Bvh:
         for j, p in enumerate(self.parents):
             pos[j] = self.offsets[j] if p < 0 else pos[p] + self.offsets[j]
         return pos
+
+
+def chain_transforms(parents: np.ndarray, local_rot: np.ndarray, local_trans: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Global positions (F, J, 3) and rotations (F, J, 3, 3) from local transforms; parents
+    must precede their children (as in every BVH hierarchy, written depth first)."""
+    glob_rot = np.empty_like(local_rot)
+    glob_pos = np.empty_like(local_trans)
+    for j, p in enumerate(parents):
+        if p < 0:
+            glob_rot[:, j] = local_rot[:, j]
+            glob_pos[:, j] = local_trans[:, j]
+        else:
+            glob_rot[:, j] = glob_rot[:, p] @ local_rot[:, j]
+            glob_pos[:, j] = glob_pos[:, p] + np.einsum("fab,fb->fa", glob_rot[:, p], local_trans[:, j])
+    return glob_pos, glob_rot
 
 
 class _Tokens:
