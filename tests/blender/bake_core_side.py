@@ -5,7 +5,9 @@ torch) so that Blender's side is checked against an independent implementation.
 Usage: python bake_core_side.py TASKS.json  (a list of tasks, run in order)
   {"kind": "asset", "betas": [10 numbers], "out": "asset.npz"}
   {"kind": "clip", "bvh": "path.bvh", "seconds": 4.0, "iterations": 10, "out": "clip.npz"}
+  {"kind": "reshape", "motion": "m.npz", "betas": [10 numbers], "out": "m2.npz"}
   {"kind": "fk", "motion": "m.npz", "times": [seconds...] or null, "out": "joints.npz"}
+"reshape" keeps a motion's poses and translation and gives it another body shape.
 "fk" resamples the motion at `times` (scipy's Slerp per joint, linear translation) before
 FK; it writes positions (T, J, 3) of every body-model joint and their names."""
 import json
@@ -72,6 +74,10 @@ def main() -> None:
             export_body_asset(task["betas"], task["out"])
         elif task["kind"] == "clip":
             make_clip(task)
+        elif task["kind"] == "reshape":
+            motion = load_motion(task["motion"])
+            motion.betas = np.asarray(task["betas"], dtype=np.float64)
+            save_motion(motion, task["out"])
         elif task["kind"] == "fk":
             joint_positions(task)
         else:

@@ -1,40 +1,30 @@
-"""Shared by the bake tests: importing the add-on's bake package the way the installed
-extension holds it, and running the core runtime's half of a test (bake_core_side.py)."""
-import importlib
+"""Shared by the bake tests: the core runtime's half of a test (bake_core_side.py: body assets,
+a real retargeted corpus clip, the expected joint positions from core.body FK), computed once
+per test run, and a reset of what the bake adds to a .blend."""
+import atexit
 import json
+import shutil
 import subprocess
-import sys
-import types
+import tempfile
 from pathlib import Path
 
+import bpy
+import numpy as np
 import pytest
 
 REPO_ROOT = Path(__file__).resolve().parents[2]
 CORE_PYTHON = REPO_ROOT / ".venv" / "bin" / "python"
 CORE_SIDE = Path(__file__).resolve().parent / "bake_core_side.py"
-PACKAGE = "dimos_director_under_test"
 
+# The corpus clip: a normal walk of the Bandai Namco dataset, its first CLIP_SECONDS seconds.
+CLIP_BVH = Path("bandai") / "dataset-2" / "data" / "dataset-2_walk_normal_001.bvh"
+CLIP_SECONDS = 4.0
+CLIP_FPS = 30.0
+# Another body shape, for the character built from a file's own betas.
+OTHER_BETAS = [1.0, -0.5, 0.3, 0.0, 0.2, 0.0, 0.0, -0.1, 0.0, 0.0]
+RESAMPLED_FPS = (24, 60)
 
-def load_bake():
-    """blender_addon.bake inside a package laid out as the extension is (the repository root
-    as one package holding `core` and `blender_addon`), without running the rest of the add-on:
-    these tests cover the bake on its own."""
-    for name, path in ((PACKAGE, REPO_ROOT), (f"{PACKAGE}.blender_addon", REPO_ROOT / "blender_addon")):
-        if name not in sys.modules:
-            module = types.ModuleType(name)
-            module.__path__ = [str(path)]
-            sys.modules[name] = module
-    # core modules import `core.errors` absolutely: the extension aliases its own core as `core`
-    importlib.import_module(f"{PACKAGE}.blender_addon.core_link").link_core()
-    return importlib.import_module(f"{PACKAGE}.blender_addon.bake")
-
-
-def core_errors():
-    return importlib.import_module(f"{PACKAGE}.core.errors")
-
-
-def motion_io():
-    return importlib.import_module(f"{PACKAGE}.core.body.motion_io")
+_CACHE: dict = {}
 
 
 def run_core_side(tasks: list, workdir: Path, timeout: float = 150.0) -> None:
@@ -47,3 +37,62 @@ def run_core_side(tasks: list, workdir: Path, timeout: float = 150.0) -> None:
                             capture_output=True, text=True, timeout=timeout)
     if result.returncode != 0:
         raise RuntimeError(f"core runtime task failed:\n{result.stdout}\n{result.stderr}")
+
+
+def frame_count(num_samples: int, source_fps: float, scene_fps: float) -> int:
+    """Scene frames covered by a motion: every frame whose time is within its duration."""
+    return int(np.floor((num_samples - 1) / source_fps * scene_fps + 1e-9)) + 1
+
+
+def core_data(mocap_dir: Path) -> dict:
+    """Paths of the files the core runtime made for the bake tests (made on first use)."""
+    if "paths" in _CACHE:
+        return _CACHE["paths"]
+    workdir = Path(tempfile.mkdtemp(prefix="dimos-bake-test-"))
+    atexit.register(shutil.rmtree, workdir, ignore_errors=True)
+    paths = {name: workdir / f"{name}.npz" for name in
+             ("asset", "asset_other", "clip", "clip_other", "fk_clip", "fk_clip_other")}
+    samples = int(round(CLIP_SECONDS * CLIP_FPS)) + 1
+    tasks = [
+        {"kind": "asset", "betas": [0.0] * 10, "out": str(paths["asset"])},
+        {"kind": "asset", "betas": OTHER_BETAS, "out": str(paths["asset_other"])},
+        {"kind": "clip", "bvh": str(mocap_dir / CLIP_BVH), "seconds": CLIP_SECONDS, "iterations": 10,
+         "out": str(paths["clip"])},
+        {"kind": "reshape", "motion": str(paths["clip"]), "betas": OTHER_BETAS, "out": str(paths["clip_other"])},
+        {"kind": "fk", "motion": str(paths["clip"]), "times": None, "out": str(paths["fk_clip"])},
+        {"kind": "fk", "motion": str(paths["clip_other"]), "times": None, "out": str(paths["fk_clip_other"])},
+    ]
+    for fps in RESAMPLED_FPS:
+        paths[f"fk_clip_{fps}"] = workdir / f"fk_clip_{fps}.npz"
+        times = (np.arange(frame_count(samples, CLIP_FPS, fps)) / fps).tolist()
+        tasks.append({"kind": "fk", "motion": str(paths["clip"]), "times": times, "out": str(paths[f"fk_clip_{fps}"])})
+    run_core_side(tasks, workdir)
+    paths["workdir"] = workdir
+    _CACHE["paths"] = paths
+    return paths
+
+
+def expected_joints(path: Path) -> tuple:
+    """(positions (T, J, 3), joint names) from an 'fk' task's file."""
+    with np.load(path) as data:
+        return data["positions"], [str(n) for n in data["joint_names"]]
+
+
+def armature_joints(armature, names, frame: int) -> np.ndarray:
+    """World positions of the pose-bone heads of `names` at `frame` (what the viewport shows)."""
+    bpy.context.scene.frame_set(frame)
+    world = armature.matrix_world
+    return np.array([tuple(world @ armature.pose.bones[n].head) for n in names])
+
+
+def clear_bake_data() -> None:
+    """Remove every object, armature, mesh and action, leaving preferences and add-ons alone."""
+    for obj in list(bpy.data.objects):
+        bpy.data.objects.remove(obj, do_unlink=True)
+    for blocks in (bpy.data.actions, bpy.data.armatures, bpy.data.meshes):
+        for block in list(blocks):
+            blocks.remove(block)
+    scene = bpy.context.scene
+    scene.render.fps, scene.render.fps_base = 30, 1.0
+    scene.frame_start, scene.frame_end = 1, 250
+    scene.frame_set(1)
