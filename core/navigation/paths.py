@@ -13,8 +13,10 @@ from core.navigation.navmesh import NavMesh
 
 # pynavmesh's A* runs over triangle centres, which on long thin triangles is not the shortest
 # route; with a coefficient it also tries every route up to this factor longer and keeps the
-# shortest after string-pulling. 1.5 finds the short routes in furnished rooms at ~1 ms a query.
-LENGTH_LIMIT_COEFFICIENT = 1.5
+# shortest after string-pulling. Measured on a 7 x 7 m room with 8 objects (200 queries):
+# None: median 0.6 ms, worst 11 ms; 1.2: median 0.9 ms, worst 3 ms, paths 4% shorter in total;
+# 1.5: 1.6% shorter still but a worst case of 7 ms, as the enumeration of routes blows up.
+LENGTH_LIMIT_COEFFICIENT = 1.2
 
 
 class PathFinder:
