@@ -47,9 +47,13 @@ def parse_args(argv=None):
     p.add_argument("--batch", type=int, default=256)
     p.add_argument("--lr", type=float, default=1e-3)
     p.add_argument("--z-dim", type=int, default=32)
+    p.add_argument("--kl-weight", type=float, default=LossWeights.kl,
+                   help="weight of KL per latent dimension; too small and samples from the prior glide")
     p.add_argument("--threads", type=int, default=2)
     p.add_argument("--checkpoint-minutes", type=float, default=3.0)
     p.add_argument("--resume", action="store_true")
+    p.add_argument("--max-minutes", type=float, default=85.0,
+                   help="stop (checkpoint + weights marked incomplete) after this much training time")
     p.add_argument("--no-time-warp", action="store_true")
     p.add_argument("--max-clips", type=int, default=None, help="use only the first N clips (smoke runs)")
     return p.parse_args(argv)
@@ -148,7 +152,7 @@ class Trainer:
         self.iteration = 0
         self.history: list[dict] = []
         self.elapsed = 0.0
-        self.weights = LossWeights()
+        self.weights = LossWeights(kl=args.kl_weight)
         lengths = {1: c.n_frames, 2: c.n_seed + args.rollout_primitives * c.n_future}
         self.starts = {s: data.valid_starts(n) for s, n in lengths.items()}
         self.sample_weights = {s: balanced_weights(data, st, c.n_seed + c.n_future // 2, c.n_labels)
@@ -242,6 +246,9 @@ class Trainer:
         bar = tqdm(total=self.total_iters, initial=self.iteration, desc="train", mininterval=5.0, file=sys.stdout)
         try:
             while self.iteration < self.total_iters and not stop["now"]:
+                if self.elapsed > 60 * self.args.max_minutes:
+                    print(f"time limit of {self.args.max_minutes} min reached at iteration {self.iteration}")
+                    break
                 record = self.train_step()
                 self.iteration += 1
                 self.history.append(record)
@@ -259,9 +266,9 @@ class Trainer:
             signal.signal(signal.SIGINT, previous)
             self.elapsed = time.monotonic() - start
             self.save_checkpoint()
-        if stop["now"]:
-            print(f"interrupted at iteration {self.iteration}; checkpoint {checkpoint_path(self.args.out)}; "
-                  f"continue with --resume")
+        if self.iteration < self.total_iters:
+            print(f"stopped at iteration {self.iteration} of {self.total_iters}; checkpoint "
+                  f"{checkpoint_path(self.args.out)}; continue with --resume")
 
 
 def main(argv=None) -> int:
@@ -281,20 +288,21 @@ def main(argv=None) -> int:
         trainer.load_state(torch.load(ckpt, map_location="cpu", weights_only=False))
         print(f"resumed at iteration {trainer.iteration} ({trainer.elapsed / 60:.1f} min trained)")
     trainer.run()
-    if trainer.iteration < trainer.total_iters:
-        return 130
+    complete = trainer.iteration >= trainer.total_iters
     plot_losses(trainer.history, args.out.with_suffix(".loss.png"), args.out.name)
     sources = sorted({c.source for c in clips})
     meta = {"training_command": "python -m core.motion.train " + " ".join(argv if argv is not None else sys.argv[1:]),
             "seed": args.seed, "sources": sources, "n_clips": len(clips), "n_frames": int(len(data.pelvis)),
             "iterations": trainer.iteration, "training_minutes": round(trainer.elapsed / 60, 1),
-            "threads": args.threads, "final_losses": {k: v for k, v in trainer.history[-1].items()}}
+            "threads": args.threads, "complete": complete, "planned_iterations": trainer.total_iters,
+            "final_losses": {k: v for k, v in trainer.history[-1].items()}}
     bank = build_seed_bank(clips, labels, trainer.config.n_seed, 16, args.seed)
     model = MotionPrimitiveModel(trainer.net, labels, styles, meta, bank)
     model.save(args.out)
     args.out.with_suffix(".json").write_text(json.dumps(meta, indent=2))
-    print(f"saved {args.out} ({args.out.stat().st_size / 1e6:.1f} MB) after {trainer.elapsed / 60:.1f} min of training")
-    return 0
+    print(f"saved {args.out} ({args.out.stat().st_size / 1e6:.1f} MB) after {trainer.elapsed / 60:.1f} min of training"
+          + ("" if complete else " (incomplete: --resume continues)"))
+    return 0 if complete else 130
 
 
 if __name__ == "__main__":

@@ -10,7 +10,7 @@ from core.motion.generator import DEFAULT_WEIGHTS, MotionPrimitiveModel
 
 pytestmark = pytest.mark.skipif(
     not DEFAULT_WEIGHTS.is_file(),
-    reason=f"{DEFAULT_WEIGHTS.name} is not in models/ (train it with python -m core.motion.train --out {DEFAULT_WEIGHTS})")
+    reason=f"models/{DEFAULT_WEIGHTS.name} is absent (train it: python -m core.motion.train --out models/{DEFAULT_WEIGHTS.name})")
 
 
 @pytest.fixture(scope="module")
