@@ -7,6 +7,7 @@ docs/BAKE.md."""
 from .character import build_character, is_character, joint_names_of
 from .motion_bake import bake_asset_pose, bake_motion, scene_fps
 from .motion_file_io import export_baked_motion, import_motion_file, read_baked_motion
+from . import motion_bake
 from .operators import CLASSES, active_character, draw_takes, register, unregister
 from .takes import accept_take, list_takes, switch_take, take_action_name
 
