@@ -149,13 +149,15 @@ def _forward(body, root_orient, pose_body, trans, betas, pose_hand, joints):
 
     rest = _rest_joints(body, betas, root_orient, count)        # (J, 3) or (B, J, 3)
     offsets = rest[..., 1:, :] - rest[..., np.asarray(parents[1:]), :]
-    glob = [local[:, 0]]
+    # joint-major copy: each joint's (B, 3, 3) block contiguous for the matmuls below
+    local_by_joint = local.transpose(0, 1).contiguous() if is_torch else np.ascontiguousarray(local.swapaxes(0, 1))
+    glob = [local_by_joint[0]]
     pos = [trans + rest[..., 0, :]]
     shared_offsets = len(offsets.shape) == 2
     for j in range(1, count):
         p = parents[j]
         g_parent = glob[p]
-        glob.append(g_parent @ local[:, j])
+        glob.append(g_parent @ local_by_joint[j])
         off = offsets[..., j - 1, :]
         moved = g_parent @ off if shared_offsets else (g_parent @ off[:, :, None])[..., 0]
         pos.append(pos[p] + moved)
@@ -176,16 +178,13 @@ def _rest_joints(body: BodyModel, betas, like, count: int):
     return _cast_like(rest, like)
 
 
-_TORCH_CACHE: dict = {}
-
-
 def _torch_constants(body: BodyModel, like):
     import torch
-    key = (id(body), like.dtype, like.device)
-    if key not in _TORCH_CACHE:
-        _TORCH_CACHE[key] = (torch.as_tensor(body.joint_rest_base, dtype=like.dtype, device=like.device),
+    key = ("torch_rest", like.dtype, like.device)
+    if key not in body.cache:
+        body.cache[key] = (torch.as_tensor(body.joint_rest_base, dtype=like.dtype, device=like.device),
                              torch.as_tensor(body.joint_rest_dirs, dtype=like.dtype, device=like.device))
-    return _TORCH_CACHE[key]
+    return body.cache[key]
 
 
 # ---------------------------------------------------------------------- skinning
@@ -214,27 +213,20 @@ def skin_vertices(body: BodyModel, root_orient, pose_body, trans, betas=None, po
         eye = _cast_like(np.eye(3), positions)
         feature = (local[:, 1:] - eye).reshape(local.shape[0], -1)
         rest_vertices = rest_vertices + ops.einsum("vcp,bp->bvc", _cast_like(body.posedirs[ids], positions), feature)
-    weights = _cast_like(_dense_weights(body)[ids], positions)              # (V, J)
-    batch, count = positions.shape[0], positions.shape[1]
-    translation = positions - (rotations @ rest_joints[:, :, None])[..., 0]  # (B, J, 3)
-    transforms = ops.cat([rotations.reshape(batch, count, 9), translation], 2)  # (B, J, 12)
-    blended = ops.einsum("vj,bjc->bvc", weights, transforms)
+    # blend the transforms with the dense weights of the joints these vertices use: one GEMM,
+    # which on CPU beats gathering each vertex's few influences (memory-bound) by several times
+    used = np.unique(body.skin_joints[ids])
+    weights = _cast_like(body.dense_skin_weights()[np.ix_(ids, used)], positions)  # (V, U)
+    batch = positions.shape[0]
+    rotations_used, positions_used = rotations[:, ops.index(used, positions)], positions[:, ops.index(used, positions)]
+    translation = positions_used - (rotations_used @ rest_joints[used][:, :, None])[..., 0]  # (B, U, 3)
+    transforms = ops.cat([rotations_used.reshape(batch, len(used), 9), translation], 2)     # (B, U, 12)
+    blended = ops.einsum("vj,bjc->bvc", weights, transforms)                               # (B, V, 12)
     blended_rot = blended[..., :9].reshape(batch, -1, 3, 3)
-    if len(rest_vertices.shape) == 2:
-        moved = (blended_rot @ rest_vertices[None, :, :, None])[..., 0]
-    else:
-        moved = (blended_rot @ rest_vertices[..., None])[..., 0]
+    # elementwise multiply-and-sum: far faster than millions of tiny 3x3 matmuls
+    moved = (blended_rot * rest_vertices[..., None, :]).sum(-1)
     out = moved + blended[..., 9:]
     return out[0] if unbatched else out
-
-
-_DENSE_CACHE: dict = {}
-
-
-def _dense_weights(body: BodyModel) -> np.ndarray:
-    if id(body) not in _DENSE_CACHE:
-        _DENSE_CACHE[id(body)] = body.dense_skin_weights()
-    return _DENSE_CACHE[id(body)]
 
 
 # ---------------------------------------------------------------------- small helpers

@@ -47,6 +47,8 @@ class BodyModel:
     relaxed_hand_pose: np.ndarray  # (30, 3) left hand then right hand, absolute
     _mesh_source: object = field(repr=False)
     posedirs: np.ndarray | None = field(default=None, repr=False)  # (V, 3, 9 * (J - 1)) or None
+    # derived arrays (dense weights, torch copies) computed on first use, per body
+    cache: dict = field(default_factory=dict, repr=False, compare=False)
 
     # ------------------------------------------------------------------ construction
     @classmethod
@@ -86,9 +88,12 @@ class BodyModel:
 
     def dense_skin_weights(self) -> np.ndarray:
         """(V, J) skin weights (mostly zero), the form linear blend skinning multiplies with."""
-        dense = np.zeros((self.num_vertices, self.num_joints), dtype=np.float32)
-        np.add.at(dense, (np.arange(self.num_vertices)[:, None], self.skin_joints), self.skin_weights)
-        return dense
+        if "dense_skin_weights" not in self.cache:
+            dense = np.zeros((self.num_vertices, self.num_joints), dtype=np.float32)
+            np.add.at(dense, (np.arange(self.num_vertices)[:, None], self.skin_joints), self.skin_weights)
+            dense.flags.writeable = False
+            self.cache["dense_skin_weights"] = dense
+        return self.cache["dense_skin_weights"]
 
 
 def check_betas(betas) -> np.ndarray:

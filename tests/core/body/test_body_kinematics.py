@@ -143,7 +143,8 @@ def test_mirror_is_an_involution_and_mirrors_joints(body):
     rest = body.rest_joints()
     symmetric = 0.5 * (rest + skeleton.mirror_joint_positions(rest, np.array(
         [body.joint_index(n) for n in np.array(skeleton.JOINT_NAMES)[skeleton.MIRROR_PERMUTATION[body.smplx_indices]]])))
-    sym_body = dataclasses.replace(body, joint_rest_base=symmetric, joint_rest_dirs=np.zeros_like(body.joint_rest_dirs))
+    sym_body = dataclasses.replace(body, joint_rest_base=symmetric, joint_rest_dirs=np.zeros_like(body.joint_rest_dirs),
+                                   cache={})
     original = fk.forward_kinematics(sym_body, root, body_pose, trans).positions
     mirror = fk.forward_kinematics(sym_body, *fk.mirror_parameters(sym_body, root, body_pose, trans)[:3]).positions
     expected = original[:, skeleton.BODY_MIRROR_PERMUTATION] * np.array([-1.0, 1, 1])
