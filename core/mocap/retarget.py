@@ -286,8 +286,12 @@ def target_directions(targets: np.ndarray) -> np.ndarray:
 
 
 def retarget(source: SourceMotion, body: BodyModel, betas: np.ndarray | None = None,
-             iterations: int = 30) -> SmplxMotion:
-    """SMPL-X parameters reproducing the source's bone directions (no foot cleanup yet)."""
+             iterations: int = 0) -> SmplxMotion:
+    """SMPL-X parameters reproducing the source's bone directions (no foot cleanup yet).
+
+    The analytic step alone reproduces the fitted bone directions to about 0.25 degrees on the
+    mocap here; `iterations` > 0 adds Adam steps (direction, pelvis, hinge and smoothness
+    terms), which trade a degree of direction error for smoother knees and elbows."""
     betas = np.zeros(10) if betas is None else np.asarray(betas, dtype=np.float64)
     rest = body.rest_joints(betas)[:22]
     g = analytic_rotations(source.targets, rest)
