@@ -3,6 +3,8 @@ the SMPL-X joints, heads at the rest joints of the asset's betas) and the skinne
 parented to it (one vertex group per joint from the asset's skin weights, an Armature
 modifier). The armature object sits at the world origin with no rotation, so armature space
 is the asset's Z-up world frame and baked motion lands where the core put it."""
+import uuid
+
 import bpy
 import numpy as np
 
@@ -22,6 +24,7 @@ PROP_FRAME_ROTATION = "dimos_frame_rotation"
 PROP_FRAME_OFFSET = "dimos_frame_offset"
 PROP_RELAXED_HANDS = "dimos_relaxed_hand_pose"
 PROP_SOURCE = "dimos_body_source"
+PROP_CHARACTER_ID = "dimos_character_id"
 
 # Bones shorter than this are deleted by Blender when leaving edit mode; leaf bones (no child
 # to point at) get at least this length.
@@ -122,7 +125,9 @@ def build_character(context, body_asset_path, name: str = "SMPLX") -> bpy.types.
     armature.data.display_type = "STICK"
     armature.show_in_front = True
     _store_asset(armature, asset, body_asset_path)
-    _build_body_mesh(context, f"{name}_body", asset, armature)
+    # takes find their character by this id, so renaming the armature keeps its takes
+    armature[PROP_CHARACTER_ID] = uuid.uuid4().hex
+    _build_body_mesh(context, f"{armature.name}_body", asset, armature)
     return armature
 
 
@@ -141,6 +146,11 @@ def _store_asset(armature, asset: BodyAsset, path) -> None:
     armature[PROP_FRAME_OFFSET] = _floats(asset.frame_offset)
     armature[PROP_RELAXED_HANDS] = _floats(asset.relaxed_hand_pose)
     armature[PROP_SOURCE] = asset.source
+
+
+def character_id(armature: bpy.types.Object) -> str:
+    """The id that ties takes to this character (its name for characters without one)."""
+    return str(armature.get(PROP_CHARACTER_ID, armature.name))
 
 
 def is_character(obj) -> bool:

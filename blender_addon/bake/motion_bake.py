@@ -45,6 +45,10 @@ def write_take_action(armature: bpy.types.Object, joint_names, frames: np.ndarra
                       root_location: np.ndarray, name: str) -> bpy.types.Action:
     """A new action `name` with the given pose-bone keys at `frames`, assigned to `armature`."""
     action = action_compat.new_action(name)
+    previous = action_compat.active_action(armature)
+    if previous is not None and not takes.is_take(previous) and not previous.use_fake_user:
+        # the user's own animation would have no user left and vanish on save
+        previous.use_fake_user = True
     # assign first: on 4.4+ this creates the action's slot for the armature
     action_compat.assign_action(armature, action)
     for j, joint in enumerate(joint_names):

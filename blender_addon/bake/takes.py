@@ -6,7 +6,7 @@ which action drives the armature; accepting one keeps it and removes the job's o
 as a single undo step."""
 import bpy
 
-from . import action_compat
+from . import action_compat, character
 
 # Custom properties stored on each take's action.
 PROP_JOB = "dimos_job"
@@ -24,7 +24,7 @@ def tag_take(action: bpy.types.Action, armature: bpy.types.Object, job: str, tak
     """Mark `action` as take `take` of `job` baked for `armature`."""
     action[PROP_JOB] = job
     action[PROP_TAKE] = int(take)
-    action[PROP_CHARACTER] = armature.name
+    action[PROP_CHARACTER] = character.character_id(armature)
     action[PROP_ACCEPTED] = False
     action.use_fake_user = True
 
@@ -35,8 +35,9 @@ def is_take(action) -> bool:
 
 def list_takes(armature: bpy.types.Object, job: str = None) -> list:
     """The takes baked for `armature` (of `job` only, when given), by job then take number."""
+    owner = character.character_id(armature)
     takes = [a for a in bpy.data.actions
-             if is_take(a) and a.get(PROP_CHARACTER) == armature.name
+             if is_take(a) and a.get(PROP_CHARACTER) == owner
              and (job is None or a[PROP_JOB] == job)]
     return sorted(takes, key=lambda a: (a[PROP_JOB], a[PROP_TAKE]))
 

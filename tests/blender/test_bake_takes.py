@@ -86,3 +86,18 @@ def test_take_operators_refuse_what_is_not_a_take(baked_takes):
     assert armature.animation_data.action == before
     with pytest.raises(ValueError, match="not a baked take"):
         bake.switch_take(armature, plain)
+
+
+def test_takes_follow_a_renamed_character_and_keep_the_users_own_action(addon, mocap_dir):
+    clear_bake_data()
+    bake = addon_module("blender_addon.bake")
+    data = core_data(mocap_dir)
+    armature = bake.build_character(bpy.context, data["asset"], "Walker")
+    own = bpy.data.actions.new("hand keyed")
+    armature.animation_data_create()
+    armature.animation_data.action = own
+    bake.bake_motion(armature, addon_module("core.body.motion_io").load_motion(data["clip"]), job="walk")
+    assert own.use_fake_user  # no longer shown, but kept when the .blend is saved
+    armature.name = "Renamed"
+    assert [a.name for a in bake.list_takes(armature)] == ["walk take 1"]
+    clear_bake_data()
