@@ -84,8 +84,6 @@ def export_body_asset(betas, path, model_path=None, gender: str = "neutral") -> 
     offset = np.array([-joints[0, 0], -joints[0, 1], -vertices[:, 2].min()])
     skin_joints, skin_weights = _top_influences(body.dense_skin_weights(), SKIN_INFLUENCES)
     count = body.num_joints
-    if len(vertices) >= 2 ** 32:
-        raise ValueError("mesh too large for the asset format")
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
     with open(path, "wb") as handle:

@@ -99,8 +99,8 @@ class BodyModel:
 def check_betas(betas) -> np.ndarray:
     """betas as float64 (10,) or (B, 10); None means the average shape (zeros).
 
-    Longer shape vectors (SMPL-X files store up to 300 or 16 betas) are cut to the first 10,
-    which is what this body uses; the rest would be silently ignored, so say it in docs.
+    Longer shape vectors (AMASS stores 16, SMPL-X allows up to 300) are cut to the first 10:
+    the mannequin's calibration covers only those, so later ones are ignored.
     """
     if betas is None:
         return np.zeros(NUM_BETAS)
