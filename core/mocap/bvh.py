@@ -105,7 +105,8 @@ class Bvh:
         and translations linearly (frames at 0, 1/fps, ... up to the clip's last frame)."""
         local_rot, local_trans = self.local_transforms()
         source_times = np.arange(self.n_frames) * self.frame_time
-        target_times = np.arange(0.0, source_times[-1] + 1e-9, 1.0 / fps)
+        # A frame time written with few digits (0.0333333) must not lose the last frame.
+        target_times = np.arange(int(np.floor(source_times[-1] * fps + 1e-3)) + 1) / fps
         if len(target_times) == len(source_times) and np.allclose(target_times, source_times, atol=1e-6):
             return chain_transforms(self.parents, local_rot, local_trans)
         quats = rotations.resample_quaternions(rotations.matrix_to_quaternion(local_rot), source_times, target_times)

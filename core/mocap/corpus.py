@@ -77,7 +77,7 @@ class Clip:
     trans: np.ndarray      # (T, 3)
     root_orient: np.ndarray  # (T, 3)
     pose_body: np.ndarray  # (T, 63)
-    joints: np.ndarray     # (T, 22, 3)
+    joints: np.ndarray     # (T, 22, 3); float64 when built, float32 when loaded from the file
     labels: np.ndarray     # (T,) indices into MOTION_LABELS
     style: str
     split: str             # "train" | "val"
@@ -110,8 +110,10 @@ class Corpus:
     def save(self, path: str | Path) -> Path:
         path = Path(path)
         path.parent.mkdir(parents=True, exist_ok=True)
+        # float32 on disk halves the file; it keeps positions to well under a millimetre.
         arrays = {key: np.concatenate([getattr(c, key) for c in self.clips]) if self.clips else np.zeros(0)
                   for key in self._ARRAYS}
+        arrays = {k: v.astype(np.float32) if v.dtype.kind == "f" else v for k, v in arrays.items()}
         arrays["betas"] = np.stack([c.betas for c in self.clips]) if self.clips else np.zeros((0, 10))
         arrays["lengths"] = np.array([c.n_frames for c in self.clips], dtype=np.int64)
         meta = {"clips": [{"name": c.name, "source": c.source, "license": c.license, "fps": c.fps, "style": c.style,

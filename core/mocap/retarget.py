@@ -118,13 +118,26 @@ def _shortest_arc(a: np.ndarray, b: np.ndarray) -> np.ndarray:
     return rot.axis_angle_to_matrix(_unit(axis) * angle)
 
 
-def _bend_axis(upper: np.ndarray, lower: np.ndarray, fallback: np.ndarray) -> np.ndarray:
-    """Hinge axis of a limb from its two bones, blended into `fallback` where the limb is too
-    straight to show its bend plane (10-30 degrees of bend)."""
-    normal = np.cross(_unit(upper), _unit(lower))
-    bend = np.degrees(np.arctan2(np.linalg.norm(normal, axis=-1), (_unit(upper) * _unit(lower)).sum(-1)))
-    weight = np.clip((bend - 10.0) / 20.0, 0.0, 1.0)[..., None]
-    return _unit(weight * _unit(normal) + (1 - weight) * fallback)
+def _bend_axis(upper: np.ndarray, lower: np.ndarray, fallback: np.ndarray, rest_upper: np.ndarray,
+               rest_lower: np.ndarray, hinge: np.ndarray) -> np.ndarray:
+    """World direction (T, 3) of a limb's hinge axis (knee or elbow) given its two target bones.
+
+    The rest limb is not straight (SMPL-X's knees are slightly knock-kneed), so the hinge is not
+    simply upper x lower: the hinge angle theta that gives the target bend is found first (from
+    a table, the bend grows monotonically with theta), then the rotation that takes both rest
+    bones, the lower one turned by theta, onto both targets; the hinge is where it takes the rest
+    hinge. Where the limb is too straight to show its bend plane (10-30 degrees of bend), the
+    answer is blended into `fallback`."""
+    grid = np.linspace(0.0, 2.9, 300)
+    turned = rot.axis_angle_to_matrix(grid[:, None] * hinge) @ rest_lower
+    bend_of = np.arccos(np.clip(_unit(turned) @ _unit(rest_upper), -1.0, 1.0))
+    top = int(np.argmax(bend_of))  # keep the monotonic part of the table
+    bend = np.arccos(np.clip((_unit(upper) * _unit(lower)).sum(-1), -1.0, 1.0))
+    theta = np.interp(bend, bend_of[: top + 1], grid[: top + 1])
+    rest_turned = (rot.axis_angle_to_matrix(theta[:, None] * hinge) @ rest_lower[:, None])[..., 0]
+    exact = triad(rest_upper, rest_turned, upper, lower) @ hinge
+    weight = np.clip((np.degrees(bend) - 10.0) / 20.0, 0.0, 1.0)[..., None]
+    return _unit(weight * exact + (1 - weight) * fallback)
 
 
 def analytic_rotations(targets: np.ndarray, rest: np.ndarray) -> np.ndarray:
@@ -161,7 +174,8 @@ def analytic_rotations(targets: np.ndarray, rest: np.ndarray) -> np.ndarray:
         g_pelvis = g[:, J["pelvis"]]
         thigh = bone(hip, knee)
         straight_leg = _shortest_arc(g_pelvis @ rest_bone(hip, knee), thigh) @ g_pelvis @ KNEE_HINGE
-        knee_axis = _bend_axis(thigh, bone(knee, ankle), straight_leg)
+        knee_axis = _bend_axis(thigh, bone(knee, ankle), straight_leg, rest_bone(hip, knee),
+                               rest_bone(knee, ankle), KNEE_HINGE)
         g[:, J[hip]] = triad(rest_bone(hip, knee), KNEE_HINGE, thigh, knee_axis)
         g[:, J[knee]] = triad(rest_bone(knee, ankle), KNEE_HINGE, bone(knee, ankle), g[:, J[hip]] @ KNEE_HINGE)
         g[:, J[ankle]] = triad(rest_bone(ankle, foot), KNEE_HINGE, bone(ankle, foot), g[:, J[knee]] @ KNEE_HINGE)
@@ -173,7 +187,8 @@ def analytic_rotations(targets: np.ndarray, rest: np.ndarray) -> np.ndarray:
         upper = bone(shoulder, elbow)
         hinge = ELBOW_HINGE[side]
         straight_arm = _shortest_arc(g_collar @ rest_bone(shoulder, elbow), upper) @ g_collar @ hinge
-        elbow_axis = _bend_axis(upper, bone(elbow, wrist), straight_arm)
+        elbow_axis = _bend_axis(upper, bone(elbow, wrist), straight_arm, rest_bone(shoulder, elbow),
+                                rest_bone(elbow, wrist), hinge)
         g[:, J[shoulder]] = triad(rest_bone(shoulder, elbow), hinge, upper, elbow_axis)
         g[:, J[elbow]] = triad(rest_bone(elbow, wrist), hinge, bone(elbow, wrist), g[:, J[shoulder]] @ hinge)
         g[:, J[wrist]] = g[:, J[elbow]]
