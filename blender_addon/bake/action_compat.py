@@ -13,7 +13,9 @@ second of keyframe writing."""
 import bpy
 import numpy as np
 
-LAYERED_ACTIONS = "layers" in bpy.types.Action.bl_rna.properties
+# By version, not by feature test: 4.3 already has an experimental `Action.layers` with an
+# older slot API (`slots.new(for_id=...)`, `id_root`); slotted actions are the real ones from 4.4.
+LAYERED_ACTIONS = bpy.app.version >= (4, 4, 0)
 
 # Enum value of 'LINEAR' in Keyframe.interpolation (CONSTANT=0, LINEAR=1, BEZIER=2).
 # Dense mocap keys need no Bezier easing; linear keeps values between keys on the chord.
