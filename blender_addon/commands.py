@@ -91,7 +91,7 @@ def run_directions(context, args) -> None:
         raise DimosError(job.message)
     _log(job.message)
     if args.motion:
-        _bake_motion(context, Path(args.motion))
+        _bake_motion(context, Path(args.motion), python, args.timeout)
     elif not args.plan_only:
         _generate(context, job_dir, python, directions, args.timeout)
     if args.out:
@@ -111,15 +111,25 @@ def _generate(context, job_dir, python, directions, timeout) -> None:
         raise DimosError(f"{job.message} (use --motion FILE.npz to bake a motion file, or --plan-only)")
 
 
-def _bake_motion(context, path: Path) -> None:
-    try:
-        from . import bake
-    except ImportError as exc:
-        raise DimosError(f"the bake module of the add-on cannot be loaded ({exc})") from None
+def _bake_motion(context, path: Path, python: str, timeout: float) -> None:
+    """Bake an AMASS-style .npz on a new character built for the file's body shape."""
     if not path.is_file():
         raise InputError(f"motion file '{path}' does not exist")
-    bake.import_motion_file(context, str(path))
-    _log(f"baked {path}")
+    try:
+        from . import bake
+        from ..core.body import motion_io
+    except ImportError as exc:
+        raise DimosError(f"the bake module of the add-on cannot be loaded ({exc})") from None
+    motion = motion_io.load_motion(path)  # checked before anything is added to the scene
+    betas = [float(b) for b in list(motion.betas)[:10]] + [0.0] * max(0, 10 - len(motion.betas))
+    job_dir = jobs.new_job_dir("body")
+    job = jobs.start_worker_job("body", job_dir, {"betas": betas, "gender": motion.gender}, python, label="Body")
+    jobs.wait(job, timeout)
+    if job.state != "ok":
+        raise DimosError(job.message)
+    asset = job_dir / job.result["outputs"]["body"]
+    action = bake.import_motion_file(context, str(path), body_asset_path=str(asset))
+    _log(f"baked {path.name} as action '{action.name}'")
 
 
 def render(scene, kind: str, output: str, engine: str, samples: int = 16) -> None:

@@ -5,6 +5,8 @@ PYTHONPATH; its stdout (JSON progress lines) goes to JOB_DIR/progress.jsonl, whi
 reads incrementally, so no pipe can fill up and block the worker, and nothing ever waits in
 Blender's main thread. A command job (the runtime setup) runs a list of commands in turn.
 Results are checked here; the user sees a message, never a traceback."""
+from __future__ import annotations
+
 import json
 import os
 import signal

@@ -2,14 +2,14 @@
 import bpy
 
 from . import jobs
-from .properties import goal_location
+from .properties import goal_location, step_label
 
 
 class DIMOS_UL_steps(bpy.types.UIList):
     def draw_item(self, context, layout, data, item, icon, active_data, active_propname, index):
         icons = {"walk": "FORWARD", "sit": "EVENT_S", "lie": "EVENT_L", "stand_up": "TRIA_UP", "wait": "TIME"}
         row = layout.row(align=True)
-        row.label(text=f"{index + 1}. {item.label()}", icon=icons.get(item.kind, "DOT"))
+        row.label(text=f"{index + 1}. {step_label(item)}", icon=icons.get(item.kind, "DOT"))
         if item.problem:
             row.label(text="", icon="ERROR")
 
@@ -76,7 +76,7 @@ class DIMOS_PT_steps(_Panel, bpy.types.Panel):
 
     def draw_step(self, layout, step, index):
         box = layout.box()
-        box.label(text=f"Step {index + 1}: {step.label()}")
+        box.label(text=f"Step {index + 1}: {step_label(step)}")
         if step.kind == "walk":
             for j, goal in enumerate(step.goals):
                 row = box.row(align=True)

@@ -57,16 +57,6 @@ class DIMOS_PG_step(bpy.types.PropertyGroup):
     nearest: FloatVectorProperty(size=3, subtype="TRANSLATION")
     has_nearest: BoolProperty(default=False)
 
-    def label(self) -> str:
-        if self.kind == "walk":
-            return f"Walk to {len(self.goals)} goal{'s' if len(self.goals) != 1 else ''}"
-        if self.kind in ("sit", "lie"):
-            verb = "Sit on" if self.kind == "sit" else "Lie on"
-            return f"{verb} {self.target.name if self.target else '(no object)'}"
-        if self.kind == "wait":
-            return f"Wait {self.seconds:g} s"
-        return "Stand up"
-
 
 class DIMOS_PG_character(bpy.types.PropertyGroup):
     shape_mode: EnumProperty(name="Shape", items=[
@@ -86,14 +76,6 @@ class DIMOS_PG_character(bpy.types.PropertyGroup):
                             description="A character already in the scene: it starts where it stands "
                                         "and is left out of the exported scene")
 
-    def shape_betas(self) -> list:
-        if self.shape_mode == "BETAS":
-            return [float(b) for b in self.betas]
-        betas = [0.0] * NUM_BETAS
-        betas[0] = HEIGHT_BETA[self.height]
-        betas[1] = BUILD_BETA[self.build]
-        return betas
-
 
 class DIMOS_PG_directing(bpy.types.PropertyGroup):
     character: PointerProperty(type=DIMOS_PG_character)
@@ -102,6 +84,28 @@ class DIMOS_PG_directing(bpy.types.PropertyGroup):
     takes: IntProperty(name="Takes", default=1, min=1, max=32,
                        description="How many different takes of the same directions to generate")
     seed: IntProperty(name="Seed", default=0, min=0)
+
+
+# Plain functions, not methods: in Blender 4.2 a PropertyGroup class with Python methods
+# makes the bpy module crash when the interpreter exits.
+def step_label(step) -> str:
+    if step.kind == "walk":
+        return f"Walk to {len(step.goals)} goal{'s' if len(step.goals) != 1 else ''}"
+    if step.kind in ("sit", "lie"):
+        verb = "Sit on" if step.kind == "sit" else "Lie on"
+        return f"{verb} {step.target.name if step.target else '(no object)'}"
+    if step.kind == "wait":
+        return f"Wait {step.seconds:g} s"
+    return "Stand up"
+
+
+def character_betas(character) -> list:
+    if character.shape_mode == "BETAS":
+        return [float(b) for b in character.betas]
+    betas = [0.0] * NUM_BETAS
+    betas[0] = HEIGHT_BETA[character.height]
+    betas[1] = BUILD_BETA[character.build]
+    return betas
 
 
 _CLASSES = (DIMOS_PG_goal, DIMOS_PG_step, DIMOS_PG_character, DIMOS_PG_directing)

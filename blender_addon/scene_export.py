@@ -8,7 +8,7 @@ from ..core.errors import InputError, SceneError
 from ..core.jobs.directions import Character, Directions, Step
 from .core_link import link_core
 from .mesh_data import evaluated_world_mesh
-from .properties import goal_location
+from .properties import character_betas, goal_location, step_label
 from .raycast import excluded_from_picking
 
 SCENE_FOLDER = "scene"
@@ -57,11 +57,11 @@ def directions_from_scene(scene, steps=None) -> Directions:
     d = scene.dimos
     ch = d.character
     start = ch.placed.matrix_world.translation if ch.placed is not None else ch.start_location
-    character = Character(betas=ch.shape_betas(), gender=ch.gender, style=ch.style,
+    character = Character(betas=character_betas(ch), gender=ch.gender, style=ch.style,
                           start=(float(start[0]), float(start[1])), heading=float(ch.start_heading))
     steps_out = []
     for i, step in enumerate(d.steps):
-        where = f"step {i + 1} ({step.label()})"
+        where = f"step {i + 1} ({step_label(step)})"
         if step.kind == "walk":
             if not step.goals:
                 raise InputError(f"{where} has no goals: click goals on the floor or remove the step")

@@ -142,7 +142,7 @@ def test_steps_are_reordered_edited_and_removed_with_their_markers(room):
     assert [s.kind for s in d.steps] == ["wait", "walk", "stand_up"]
     assert d.steps[1].goals[0].marker.name == "Goal 2.1"  # markers renamed in step order
     d.steps[0].seconds = 1.5
-    assert d.steps[0].label() == "Wait 1.5 s"
+    assert addon_module("blender_addon.properties").step_label(d.steps[0]) == "Wait 1.5 s"
     assert bpy.ops.dimos.goal_remove(step=1, goal=0) == {"FINISHED"}
     assert len(d.steps[1].goals) == 1 and len(bpy.data.collections["DIMOS Goals"].objects) == 1
     assert bpy.ops.dimos.step_remove(index=1) == {"FINISHED"}
