@@ -311,8 +311,16 @@ def style_control(model, train, val, generator, rng, seconds: float = 10.0) -> d
             "generated_accuracy": float((clf.predict(gx) == gy).mean()), "chance": 1.0 / len(styles)}
 
 
+def _report_module():
+    """benchmarks/ lives beside core/ in the repository, not in the installed package."""
+    if str(REPO_ROOT) not in sys.path:
+        sys.path.insert(0, str(REPO_ROOT))
+    from benchmarks import report
+    return report
+
+
 def markdown_report(results: dict) -> str:
-    from benchmarks.report import markdown_table
+    markdown_table = _report_module().markdown_table
     rec = results["reconstruction"]
     lines = [f"Reconstruction on {rec['windows']} validation primitives (posterior mean): "
              f"**{rec['mean_cm']:.2f} cm** mean joint error (median {rec['median_cm']:.2f} cm).", ""]
@@ -369,7 +377,7 @@ def main(argv=None) -> int:
     report = markdown_report(results)
     print(report)
     if not args.no_docs:
-        from benchmarks.report import write_section
+        write_section = _report_module().write_section
         command = "python -m core.motion.evaluate " + " ".join(argv if argv is not None else sys.argv[1:])
         write_section(f"motion-eval-{name}", f"Motion primitives: {name}", report, command=command)
         write_motion_doc_section(name, f"### {name}\n\nCommand: `{command}`\n\n" + report)
