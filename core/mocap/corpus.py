@@ -27,7 +27,7 @@ from core.body.forward_kinematics import forward_kinematics, mirror_parameters
 from core.body.model import BodyModel
 from core.body.skeleton import BODY_JOINT_NAMES
 from core.errors import DimosError, InputError
-from core.metrics.motion_quality import lowest_foot_height, motion_quality
+from core.metrics.motion_quality import foot_sliding, lowest_foot_height, motion_quality
 from core.mocap.bvh import read_bvh
 from core.mocap.feet import clean_feet
 from core.mocap.labels import (LABEL_INDEX, MOTION_LABELS, interaction_labels, locomotion_labels,
@@ -210,8 +210,12 @@ def process_clip(item: ClipFile, body: BodyModel, betas: np.ndarray) -> tuple[di
         source = load_source_motion(bvh, body.rest_joints(betas)[:22], name=item.path.stem, fps=FPS)
     except DimosError as error:
         return None, f"unreadable: {error}"
-    motion = clean_feet(retarget(source, body, betas), source, body)
+    raw = retarget(source, body, betas)
+    motion = clean_feet(raw, source, body)
     quality = measure(motion.joints, source, motion, body, betas)
+    quality["foot_sliding_before_cm"] = foot_sliding(raw.joints, FPS, BODY_JOINT_NAMES, source.contacts)
+    quality["lowest_foot_before_m"] = float(lowest_foot_height(raw.joints, BODY_JOINT_NAMES).min())
+    quality["bone_error_before_deg"] = float(bone_errors(raw, source).mean())
     reason = gate(quality, motion.n_frames / FPS, interaction=item.interaction)
     if reason:
         return None, reason
@@ -256,7 +260,6 @@ def measure(joints: np.ndarray, source, motion, body: BodyModel, betas: np.ndarr
         "source_up": source.up_axis,
         "source_skeleton": source.skeleton,
         "source_leg_m": source.leg_length,
-        "lowest_foot_curve_min_m": float(lowest_foot_height(joints, BODY_JOINT_NAMES).min()),
     }
 
 
