@@ -70,6 +70,17 @@ def test_baked_clip_matches_core_forward_kinematics_within_a_millimetre(bake, da
     assert action["dimos_frame_count"] == len(expected)  # 30 fps motion in a 30 fps scene
     assert tuple(action.frame_range) == (START_FRAME, START_FRAME + len(expected) - 1)
     assert _max_joint_error(armature, expected, names, range(len(expected))) < TOLERANCE_M
+    # where the keys live: one rotation_quaternion channel per bone axis plus the root location
+    count = 4 * len(names) + 3
+    if bpy.app.version >= (4, 4, 0):  # slotted, layered actions (the only kind in 5.0)
+        slot = armature.animation_data.action_slot
+        assert slot is not None and slot.target_id_type == "OBJECT"
+        bag = action.layers[0].strips[0].channelbag(slot)
+        assert len(bag.fcurves) == count
+        assert all(len(c.keyframe_points) == len(expected) for c in bag.fcurves)
+    else:
+        assert len(action.fcurves) == count
+        assert all(len(c.keyframe_points) == len(expected) for c in action.fcurves)
 
 
 def test_skinned_body_follows_the_core_skinning(bake, data):
