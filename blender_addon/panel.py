@@ -115,7 +115,20 @@ class DIMOS_PT_jobs(_Panel, bpy.types.Panel):
                 jobs.draw_job(layout, job)
 
 
-_CLASSES = (DIMOS_UL_steps, DIMOS_PT_character, DIMOS_PT_steps, DIMOS_PT_jobs)
+class DIMOS_PT_takes(_Panel, bpy.types.Panel):
+    bl_label = "Takes"
+    bl_idname = "DIMOS_PT_takes"
+
+    def draw(self, context):
+        from . import BAKE_UNAVAILABLE
+        if BAKE_UNAVAILABLE:
+            jobs._wrapped(self.layout, BAKE_UNAVAILABLE, "ERROR")
+            return
+        from . import bake
+        bake.draw_takes(self.layout, context)
+
+
+_CLASSES = (DIMOS_UL_steps, DIMOS_PT_character, DIMOS_PT_steps, DIMOS_PT_jobs, DIMOS_PT_takes)
 
 
 def register():
