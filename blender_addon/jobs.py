@@ -297,9 +297,9 @@ def _timer():
 
 def _ensure_timer() -> None:
     global _timer_registered
-    if not _timer_registered:
+    if not bpy.app.timers.is_registered(_timer):
         bpy.app.timers.register(_timer, first_interval=POLL_SECONDS)
-        _timer_registered = True
+    _timer_registered = True
 
 
 def _redraw() -> None:

@@ -155,7 +155,13 @@ def test_generate_says_the_motion_models_are_not_installed(room, runtime_python)
     _walk(scene, [(1.5, -1.0, 0.0)])
     scene.dimos.takes = 3
     assert bpy.ops.dimos.generate() == {"FINISHED"}
-    job = jobs.wait(jobs.latest("generate"), timeout=60)
+    job = jobs.latest("generate")
+    # The UI polls from a timer (timers do not fire in background mode: call it as Blender would).
+    assert bpy.app.timers.is_registered(jobs._timer)
+    deadline = time.monotonic() + 60
+    while jobs._timer() == jobs.POLL_SECONDS and time.monotonic() < deadline:
+        time.sleep(0.05)
+    assert not job.running and jobs._timer() is None  # the timer ends itself when idle
     assert job.state == "error"
     assert "motion models are not installed" in job.message
     assert json.loads((job.job_dir / "job.json").read_text())["inputs"]["takes"] == 3
