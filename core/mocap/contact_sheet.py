@@ -128,6 +128,7 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--frames", type=int, default=6, help="frames on the sheet (PNG)")
     parser.add_argument("--start", type=float, default=None, help="first time shown, seconds")
     parser.add_argument("--end", type=float, default=None, help="last time shown, seconds")
+    parser.add_argument("--dpi", type=int, default=64, help="resolution of the PNG")
     args = parser.parse_args(argv)
     try:
         path = find_clip(args.clip, args.mocap)
@@ -143,7 +144,7 @@ def main(argv: list[str] | None = None) -> int:
         elif out.suffix.lower() == ".png":
             frames = np.linspace(first, final, args.frames).round().astype(int).tolist()
             fig = render(source, motion.joints, frames, path.stem)
-            fig.savefig(out, dpi=80)
+            fig.savefig(out, dpi=args.dpi)
             plt.close(fig)
         else:
             raise InputError(f"--out {out}: expected a .png or .gif file name")
