@@ -15,7 +15,11 @@ REPO_ROOT = Path(__file__).resolve().parents[2]
 _USER_RESOURCES = tempfile.mkdtemp(prefix="dimos-blender-user-")
 os.environ["BLENDER_USER_RESOURCES"] = _USER_RESOURCES
 
-import bpy  # noqa: E402
+try:
+    import bpy  # noqa: E402
+except ImportError:  # the core runtime collecting every test folder: these need Blender's bpy
+    bpy = None
+    collect_ignore_glob = ["test_*.py"]
 
 EXTENSION_ID = "dimos_director"
 ADDON_MODULE = f"bl_ext.user_default.{EXTENSION_ID}"
@@ -142,7 +146,7 @@ def top_down_ray(coord):
 
 
 def pytest_sessionfinish(session, exitstatus):
-    if ADDON_MODULE in bpy.context.preferences.addons:
+    if bpy is not None and ADDON_MODULE in bpy.context.preferences.addons:
         import addon_utils
         addon_utils.disable(ADDON_MODULE, default_set=True)
     shutil.rmtree(_USER_RESOURCES, ignore_errors=True)
