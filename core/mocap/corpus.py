@@ -17,7 +17,7 @@ import hashlib
 import json
 import sys
 import time
-from dataclasses import asdict, dataclass, field
+from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
@@ -30,7 +30,7 @@ from core.errors import DimosError, InputError
 from core.metrics.motion_quality import foot_sliding, lowest_foot_height, motion_quality
 from core.mocap.bvh import read_bvh
 from core.mocap.feet import clean_feet
-from core.mocap.labels import (LABEL_INDEX, MOTION_LABELS, interaction_labels, locomotion_labels,
+from core.mocap.labels import (MOTION_LABELS, interaction_labels, locomotion_labels,
                                mirror_labels)
 from core.mocap.retarget import bone_errors, rest_floor_heights, retarget
 from core.mocap.source import load_source_motion

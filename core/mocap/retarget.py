@@ -7,9 +7,12 @@ Two steps:
    second direction (TRIAD): the bend plane of the limb for hips and shoulders (so knees and
    elbows bend about their hinge axis, never sideways), the parent's hinge axis for knees,
    elbows and ankles, the hips line for the pelvis and the shoulder line for the chest.
-2. A few Adam steps in torch on all frames at once, on bone directions, the pelvis path, a
-   hinge prior for knees and elbows and smoothness. The same optimiser, given foot pins, also
-   removes foot sliding (core.mocap.feet).
+2. The pelvis path: the source's hip-joint centre, scaled to the SMPL-X legs.
+The analytic step reproduces the fitted bone directions to about 0.25 degrees on this mocap.
+A torch refinement on joint positions (Adam on directions, pelvis path, knee/elbow hinge and
+smoothness terms) was tried and measured: it only moved the fit away (to about 1 degree and
+several cm on a synthetic round trip) at 40 times the cost, so there is none. Foot sliding is
+removed afterwards by IK on the legs (core.mocap.feet).
 
 The betas are the neutral shape (zeros): the sources give joint centres, not body surfaces, so
 a shape fit would only chase bone-length ratios between four very different marker setups;
@@ -22,7 +25,6 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-import torch
 
 from core.body import rotations as rot
 from core.body.forward_kinematics import forward_kinematics
@@ -37,13 +39,12 @@ J = {name: i for i, name in enumerate(BODY_JOINT_NAMES)}
 # pelvis to the hips and from spine3 to the collars: where a skeleton puts its pelvis and
 # clavicle joints differs between marker setups (the CMU 43-joint pelvis sits above the hip
 # joints, SMPL-X's below them), so those directions mean different things. The hip line and the
-# shoulder line (CROSS_LINES) fix the pelvis and chest instead.
+# shoulder line fix the pelvis and chest instead (see analytic_rotations).
 FITTED_BONES: tuple[tuple[str, str], ...] = tuple(
     (BODY_JOINT_NAMES[p], BODY_JOINT_NAMES[c]) for c, p in enumerate(BODY_PARENTS)
     if p >= 0 and not (BODY_JOINT_NAMES[p] == "spine3" and BODY_JOINT_NAMES[c].endswith("collar"))
     and not (BODY_JOINT_NAMES[p] == "pelvis" and BODY_JOINT_NAMES[c].endswith("hip")))
 # Lines across the body that fix the twist of the pelvis and chest.
-CROSS_LINES: tuple[tuple[str, str], ...] = (("right_hip", "left_hip"), ("right_shoulder", "left_shoulder"))
 
 # Hinge axes in the SMPL-X rest (T-pose, body frame: x left, y up, z forward), as the direction
 # of upper x lower bone when the joint flexes: knees bend the shin back, elbows bring the
@@ -52,7 +53,6 @@ _X, _Y, _Z = np.eye(3)
 KNEE_HINGE = _X
 ELBOW_HINGE = {"left": -_Y, "right": _Y}
 
-# Planted heights above the sole of the SMPL-X rest feet are measured per body (rest_floor_heights).
 
 
 @dataclass
@@ -221,92 +221,8 @@ def scaled_hip_centre(source: SourceMotion, rest: np.ndarray, floor_heights: dic
     return centre
 
 
-# ---------------------------------------------------------------------- optimisation
-
-@dataclass
-class FitWeights:
-    direction: float = 1.0
-    pelvis: float = 10.0
-    hinge: float = 0.05
-    smooth: float = 20.0
-    pin: float = 0.0
-    floor: float = 0.0
-
-
-def _knee_elbow_hinge_penalty(pose_body: torch.Tensor) -> torch.Tensor:
-    """Rotation of knees about anything but their hinge (x), of elbows sideways (z)."""
-    local = pose_body.reshape(-1, 21, 3)
-    knees = local[:, [J["left_knee"] - 1, J["right_knee"] - 1]][..., 1:]
-    elbows = local[:, [J["left_elbow"] - 1, J["right_elbow"] - 1]][..., 2:]
-    return (knees ** 2).sum(-1).mean() + (elbows ** 2).sum(-1).mean()
-
-
-def fit(body: BodyModel, betas: np.ndarray, root_orient: np.ndarray, pose_body: np.ndarray, trans: np.ndarray,
-        directions: np.ndarray, pelvis: np.ndarray, weights: FitWeights, iterations: int,
-        pins: np.ndarray | None = None, pin_mask: np.ndarray | None = None,
-        floor: np.ndarray | None = None, lr: float = 0.01,
-        continuous: np.ndarray | None = None) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """Adam on (root_orient, pose_body, trans) of the frames of one clip or several clips.
-
-    directions (T, B, 3): unit target directions of FITTED_BONES + CROSS_LINES; pelvis (T, 3)
-    target pelvis path; pins (T, 22, 3) with pin_mask (T, 22) bool: joint positions to hold
-    (feet on contact frames); floor (22,): lowest height each joint may reach (NaN: free).
-    """
-    dtype = torch.float32  # twice as fast as float64 here; the result is evaluated in float64
-    params = [torch.tensor(x, dtype=dtype, requires_grad=True) for x in (root_orient, pose_body, trans)]
-    target_dirs = torch.as_tensor(directions, dtype=dtype)
-    target_pelvis = torch.as_tensor(pelvis, dtype=dtype)
-    betas_t = torch.as_tensor(betas, dtype=dtype)
-    lines = FITTED_BONES + CROSS_LINES
-    a_idx = torch.as_tensor([J[a] for a, _ in lines])
-    b_idx = torch.as_tensor([J[b] for _, b in lines])
-    if pins is not None:
-        pins_t = torch.as_tensor(np.nan_to_num(pins), dtype=dtype)
-        mask_t = torch.as_tensor(pin_mask, dtype=dtype)
-    if floor is not None:
-        floor_mask = torch.as_tensor(~np.isnan(floor), dtype=dtype)
-        floor_t = torch.as_tensor(np.nan_to_num(floor), dtype=dtype)
-    n = root_orient.shape[0]
-    smooth_mask = torch.as_tensor(np.ones(max(n - 2, 0)) if continuous is None else continuous, dtype=dtype)
-    optimiser = torch.optim.Adam(params, lr=lr)
-    for _ in range(iterations):
-        optimiser.zero_grad()
-        root, pose, tr = params
-        joints = forward_kinematics(body, root, pose, tr, betas_t).positions
-        vec = joints[:, b_idx] - joints[:, a_idx]
-        unit = vec / vec.norm(dim=-1, keepdim=True).clamp_min(1e-9)
-        loss = weights.direction * ((unit - target_dirs) ** 2).sum(-1).mean()
-        loss = loss + weights.pelvis * ((joints[:, 0] - target_pelvis) ** 2).sum(-1).mean()
-        loss = loss + weights.hinge * _knee_elbow_hinge_penalty(pose)
-        if joints.shape[0] > 2:
-            accel = joints[2:] - 2 * joints[1:-1] + joints[:-2]
-            loss = loss + weights.smooth * ((accel ** 2).sum(-1).mean(-1) * smooth_mask).mean()
-        if pins is not None and weights.pin > 0:
-            err = ((joints - pins_t) ** 2).sum(-1) * mask_t
-            loss = loss + weights.pin * err.sum() / mask_t.sum().clamp_min(1.0)
-        if floor is not None and weights.floor > 0:
-            under = torch.relu(floor_t - joints[..., 2]) * floor_mask
-            loss = loss + weights.floor * (under ** 2).mean()
-        loss.backward()
-        optimiser.step()
-    return tuple(p.detach().double().numpy() for p in params)
-
-
-def target_directions(targets: np.ndarray) -> np.ndarray:
-    """Unit directions (T, B, 3) of FITTED_BONES + CROSS_LINES in the source."""
-    lines = FITTED_BONES + CROSS_LINES
-    a = targets[:, [J[x] for x, _ in lines]]
-    b = targets[:, [J[y] for _, y in lines]]
-    return _unit(b - a)
-
-
-def retarget(source: SourceMotion, body: BodyModel, betas: np.ndarray | None = None,
-             iterations: int = 0) -> SmplxMotion:
-    """SMPL-X parameters reproducing the source's bone directions (no foot cleanup yet).
-
-    The analytic step alone reproduces the fitted bone directions to about 0.25 degrees on the
-    mocap here; `iterations` > 0 adds Adam steps (direction, pelvis, hinge and smoothness
-    terms), which trade a degree of direction error for smoother knees and elbows."""
+def retarget(source: SourceMotion, body: BodyModel, betas: np.ndarray | None = None) -> SmplxMotion:
+    """SMPL-X parameters reproducing the source's bone directions (no foot cleanup yet)."""
     betas = np.zeros(10) if betas is None else np.asarray(betas, dtype=np.float64)
     rest = body.rest_joints(betas)[:22]
     g = analytic_rotations(source.targets, rest)
@@ -315,11 +231,7 @@ def retarget(source: SourceMotion, body: BodyModel, betas: np.ndarray | None = N
     posed = forward_kinematics(body, root_orient, pose_body, zero, betas).positions
     hip_centre = 0.5 * (posed[:, J["left_hip"]] + posed[:, J["right_hip"]])
     trans = scaled_hip_centre(source, rest, rest_floor_heights(body, betas)) - hip_centre
-    if iterations > 0:
-        pelvis = posed[:, 0] + trans
-        root_orient, pose_body, trans = fit(body, betas, root_orient, pose_body, trans,
-                                            target_directions(source.targets), pelvis, FitWeights(), iterations)
-    joints = forward_kinematics(body, root_orient, pose_body, trans, betas).positions
+    joints = posed + trans[:, None, :]
     return SmplxMotion(fps=source.fps, betas=betas, root_orient=root_orient, pose_body=pose_body,
                        trans=trans, joints=joints)
 
