@@ -4,11 +4,14 @@ Convention: negative inside, positive outside, metres; the gradient is the unit 
 increasing signed distance: away from the nearest surface outside, towards it inside.
 
 - "igl": libigl's exact point-to-triangle distance (AABB tree) with the sign taken from the
-  generalized winding number (fast, Barnes-Hut approximated by default; "winding_number"
-  gives the exact one). The winding number is the robust inside test for what real
-  furniture is: open, self-intersecting, non-manifold, made of overlapping parts. The
-  gradient is the direction from the closest surface point, exact wherever the closest
-  point is unique.
+  generalized winding number: inside where it exceeds 1/2. The winding number is the robust
+  inside test for what real furniture is: open, self-intersecting, non-manifold, made of
+  overlapping parts. `sign="auto"` (default) takes the exact winding number for meshes of
+  up to AUTO_EXACT_WINDING_FACES triangles (there it is also the faster one) and libigl's
+  Barnes-Hut "fast winding number" above. Points outside the mesh's bounding box are outside
+  by definition, without a winding number: for closed meshes that is exact, and it saves
+  most of the sign work on a grid with a margin. The gradient is the direction from the
+  closest surface point, exact wherever the closest point is unique.
 - "mesh_to_sdf": the library the original method used. Its default "scan" method renders
   depth images and needs an OpenGL context (EGL or OSMesa, no display here); "sample"
   draws points on the surface instead and works anywhere. Distance is to the nearest
@@ -32,7 +35,10 @@ from core.errors import InputError
 from core.geometry.mesh_checks import mesh_arrays
 
 BACKENDS = ("igl", "mesh_to_sdf")
-IGL_SIGNS = ("fast_winding_number", "winding_number")
+IGL_SIGNS = ("auto", "fast_winding_number", "winding_number")
+# Measured (docs/BENCHMARKS.md): the exact winding number is faster than the fast one up to a few
+# hundred triangles, procedural furniture has 40-200, scanned or modelled furniture thousands.
+AUTO_EXACT_WINDING_FACES = 500
 MESH_TO_SDF_METHODS = ("sample", "scan")
 CHUNK = 1 << 17  # points per native call: small enough for progress and Ctrl-C, large enough to amortise
 
@@ -61,15 +67,26 @@ def _igl_distance(vertices, faces, points, sign: str, name: str, progress: bool)
     import igl
     if sign not in IGL_SIGNS:
         raise InputError(f"object '{name}': unknown igl sign method '{sign}' (use one of {IGL_SIGNS})")
+    if sign == "auto":
+        sign = "winding_number" if len(faces) <= AUTO_EXACT_WINDING_FACES else "fast_winding_number"
     sign_type = (igl.SIGNED_DISTANCE_TYPE_FAST_WINDING_NUMBER if sign == "fast_winding_number"
                  else igl.SIGNED_DISTANCE_TYPE_WINDING_NUMBER)
     values = np.empty(len(points))
     gradients = np.empty((len(points), 3))
     face_normals = _unit(np.cross(vertices[faces[:, 1]] - vertices[faces[:, 0]],
                                   vertices[faces[:, 2]] - vertices[faces[:, 0]]))
+    used = np.unique(faces)
+    lo, hi = vertices[used].min(axis=0) - 1e-9, vertices[used].max(axis=0) + 1e-9
     for part in _chunks(len(points), f"SDF of {name} (igl)", progress):
         p = points[part]
-        s, closest_face, closest, _ = igl.signed_distance(p, vertices, faces, sign_type=sign_type)
+        in_box = np.all((p >= lo) & (p <= hi), axis=1)
+        s = np.ones(len(p))
+        closest_face = np.empty(len(p), dtype=np.int64)
+        closest = np.empty((len(p), 3))
+        for mask, kind in ((in_box, sign_type), (~in_box, igl.SIGNED_DISTANCE_TYPE_UNSIGNED)):
+            if mask.any():
+                s[mask], closest_face[mask], closest[mask], _ = igl.signed_distance(
+                    np.ascontiguousarray(p[mask]), vertices, faces, sign_type=kind)
         offset = p - closest
         length = np.linalg.norm(offset, axis=1)
         # On the surface itself the offset vanishes; the face normal is the limit from outside.
@@ -78,7 +95,7 @@ def _igl_distance(vertices, faces, points, sign: str, name: str, progress: bool)
         inside = s < 0
         # Only the sign of s is used: with the fast winding number libigl returns
         # (1 - 2 w) * distance, a smoothed magnitude that shrinks wherever w is not exactly 0
-        # or 1 (off by 0.1 % next to a closed box, by half or more near an open one).
+        # or 1 (0.1 % too small next to a closed box, five times too small inside an open one).
         values[part] = np.where(inside, -length, length)
         gradients[part] = np.where(inside[:, None], -direction, direction)
     return values, gradients
@@ -125,7 +142,7 @@ def _mesh_to_sdf_distance(vertices, faces, points, name: str, progress: bool, su
 
 
 def signed_distance(mesh: trimesh.Trimesh, points, backend: str = "igl", include_floor: bool = True,
-                    name: str | None = None, progress: bool = False, sign: str = "fast_winding_number",
+                    name: str | None = None, progress: bool = False, sign: str = "auto",
                     surface_point_method: str = "sample", sample_point_count: int = 500_000,
                     scan_count: int = 100, scan_resolution: int = 400, seed: int = 0):
     """Signed distance (N,) and unit gradient (N, 3) of `mesh` (world frame) at `points` (N, 3).

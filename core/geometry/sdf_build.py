@@ -1,16 +1,26 @@
 """Builds an object's SDF grid (value and gradient over its box plus a margin) and caches it.
 
-Default backend: "igl" (exact distance, generalized-winding-number sign). Measured in
-docs/BENCHMARKS.md (section "SDF grids", benchmarks/bench_sdf.py) against an exact reference
-on generated furniture and on open, non-manifold and holed meshes:
-- igl's error at the grid nodes is at the level of float rounding and its sign is wrong only
-  within about a millimetre of the surface, on closed and broken meshes alike; a 128^3 grid
-  of procedural furniture takes a few seconds on two cores;
-- mesh_to_sdf's "sample" method (the one that works without an OpenGL context) overestimates
-  distance by the spacing of its surface samples, its normal vote gets the sign wrong near
-  thin parts and wherever faces are not consistently oriented, and it is several times
-  slower; its "scan" method only works where EGL or OSMesa is available and is slower still.
-So mesh_to_sdf stays as the seed's reference behaviour and igl is what everything uses.
+Default backend: "igl" with sign="auto" (exact distance, generalized-winding-number sign).
+Chosen by the numbers in docs/BENCHMARKS.md (section "SDF grids", benchmarks/bench_sdf.py),
+measured against a brute-force exact reference on generated furniture and on open, holed,
+non-manifold and partly flipped meshes, 4000 points each:
+- igl agrees with the reference to float rounding (0.0 mm mean and max, no sign errors) on
+  every mesh whose faces are consistently oriented, open and non-manifold ones included; a
+  128^3 grid of procedural furniture (40-200 faces) took 1.1-4.4 s wall (1.1-2.4 s CPU) on
+  two shared cores, inside the 5 s target; meshes of 1,000-20,000 faces take 10-60 s, once,
+  since grids are cached;
+- mesh_to_sdf's "sample" method (the one that needs no OpenGL context) had 0.2-5 mm mean and
+  up to 0.27 m maximum error on closed furniture, 4-10 % sign errors on armchairs, sofas and
+  beds, 1 m errors on open meshes (its vote of the nearest samples' normals is fooled by the
+  faces hidden where parts overlap: no sign error on one box, 7 % on two overlapping), and took
+  32 s for one 128^3 grid; "scan" needs EGL or OSMesa (it runs here on Mesa's EGL) and is
+  slower still (21 s at 64^3).
+Trilinear sampling of the default 128^3 grid adds 0.1-0.35 mm mean error (under 1 % of the
+node spacing) and at most about half a node spacing, except where the winding number's 1/2
+level crosses free space (the mouths of open parts): the field jumps there and interpolation
+smears the jump over one cell. Neither backend can recover the inside of a mesh whose faces
+are flipped at random (igl: 21 % sign errors on such an armchair, mesh_to_sdf: 39 %).
+So mesh_to_sdf stays available as the seed's behaviour and igl is what everything uses.
 
 Cache: `cache_dir()/"sdf"/<name>-<key>.npz`, the key hashing the mesh's vertices and
 triangles and every parameter that changes the result, so an edited object or a changed

@@ -1,0 +1,202 @@
+"""SDF grids: time per backend and mesh size, error against the exact reference, sampling speed.
+
+Writes the "sdf" section of docs/BENCHMARKS.md. Meshes: generated furniture
+(core.scene.furniture) and irregular meshes (open, holed, non-manifold, inconsistently
+oriented), plus icospheres of growing size for the time per face count. The reference is
+core.geometry.sdf_reference (brute-force exact distance, exact generalized winding number).
+
+    python -m benchmarks.bench_sdf            # about 5-10 minutes on two cores
+    python -m benchmarks.bench_sdf --quick    # smaller grids, for a look
+"""
+from __future__ import annotations
+
+import argparse
+import os
+import time
+
+import numpy as np
+import torch
+import trimesh
+from tqdm import tqdm
+
+from benchmarks.report import markdown_table, write_section
+from core.geometry import compute_sdf_grid, signed_distance
+from core.geometry.sdf_reference import reference_distance_and_winding
+from core.scene.furniture import sample_furniture
+
+
+def furniture_meshes() -> dict[str, trimesh.Trimesh]:
+    meshes = {}
+    for i, category in enumerate(("chair", "armchair", "sofa", "bed", "table")):
+        piece = sample_furniture(category, np.random.default_rng(10 + i))
+        meshes[f"{category} ({piece.variant})"] = piece.mesh
+    return meshes
+
+
+def irregular_meshes() -> dict[str, tuple[trimesh.Trimesh, trimesh.Trimesh]]:
+    """name -> (mesh, mesh whose winding number defines inside for the reference)."""
+    rng = np.random.default_rng(0)
+    chair = sample_furniture("armchair", np.random.default_rng(3)).mesh
+    box = trimesh.creation.box((0.8, 0.5, 0.45), trimesh.transformations.translation_matrix((0, 0, 0.225)))
+    open_top = trimesh.Trimesh(box.vertices, box.faces[box.face_normals[:, 2] < 0.5], process=False)
+    sphere = trimesh.creation.icosphere(subdivisions=3, radius=0.4)
+    sphere.apply_translation((0, 0, 0.4))
+    holed = trimesh.Trimesh(sphere.vertices, sphere.faces[rng.random(len(sphere.faces)) > 0.1], process=False)
+    flipped_faces = chair.faces.copy()
+    flip = rng.random(len(flipped_faces)) < 0.3
+    flipped_faces[flip] = flipped_faces[flip][:, ::-1]
+    flipped = trimesh.Trimesh(chair.vertices, flipped_faces, process=False)
+    # furniture exported without its hidden faces: the undersides of every part are missing
+    no_bottoms = trimesh.Trimesh(chair.vertices, chair.faces[chair.face_normals[:, 2] > -0.5], process=False)
+    a = trimesh.creation.box((0.6, 0.6, 0.3), trimesh.transformations.translation_matrix((0, 0, 0.3)))
+    b = trimesh.creation.box((0.3, 0.3, 0.7), trimesh.transformations.translation_matrix((0.15, 0.15, 0.5)))
+    fin = trimesh.Trimesh([[0.3, 0.3, 0.15], [0.3, 0.3, 0.45], [0.7, 0.7, 0.3]], [[0, 1, 2]], process=False)
+    non_manifold = trimesh.util.concatenate([a, b, fin])
+    # Flipping faces changes no geometry: the true inside is still the armchair's.
+    return {"open box (no top)": (open_top, open_top), "sphere with 10% of faces removed": (holed, holed),
+            "armchair, 30% faces flipped": (flipped, chair), "armchair without undersides": (no_bottoms, no_bottoms),
+            "interpenetrating boxes + fin (non-manifold)": (non_manifold, non_manifold)}
+
+
+def query_points(mesh: trimesh.Trimesh, count: int, seed: int) -> np.ndarray:
+    """Half uniform over the grid's box (0.5 m margin), half within a few cm of the surface."""
+    rng = np.random.default_rng(seed)
+    surface, _ = trimesh.sample.sample_surface(mesh, count // 2, seed=seed)
+    near = surface + rng.normal(scale=0.03, size=surface.shape)
+    uniform = rng.uniform(mesh.bounds[0] - 0.5, mesh.bounds[1] + 0.5, (count - count // 2, 3))
+    return np.concatenate([uniform, near])
+
+
+def errors(values: np.ndarray, reference: np.ndarray) -> list:
+    error = np.abs(values - reference)
+    wrong = (values < 0) != (reference < 0)
+    return [f"{1000 * error.mean():.2f}", f"{1000 * error.max():.1f}", f"{100 * wrong.mean():.2f}",
+            f"{100 * wrong[np.abs(reference) > 0.01].mean():.2f}"]
+
+
+def timed(function, *args, **kwargs):
+    """Result, wall seconds, CPU seconds of this process (all threads: steadier on a shared machine)."""
+    start, cpu = time.perf_counter(), time.process_time()
+    result = function(*args, **kwargs)
+    return result, time.perf_counter() - start, time.process_time() - cpu
+
+
+def body_markers(rng, bodies: int, around_min, around_max) -> np.ndarray:
+    """67 markers per body spread over a person-sized box placed at random near the object:
+    as spatially coherent as real markers, unlike uniform random points."""
+    centres = rng.uniform(around_min, around_max, (bodies, 1, 3))
+    return (centres + rng.uniform(-0.5, 0.5, (bodies, 67, 3)) * [0.5, 0.3, 1.7]).astype(np.float32)
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--quick", action="store_true", help="64^3 grids and fewer points")
+    parser.add_argument("--points", type=int, default=4000, help="query points per mesh for the error")
+    args = parser.parse_args()
+    resolution = 64 if args.quick else 128
+    count = 1000 if args.quick else args.points
+    torch.set_num_threads(2)
+
+    load_before = os.getloadavg()[0]
+    furniture, irregular = furniture_meshes(), irregular_meshes()
+    cases = {name: (mesh, mesh) for name, mesh in furniture.items()} | irregular
+    m2s_options = dict(surface_point_method="sample", sample_point_count=500_000)
+    variants = (("igl, auto (default)", "igl", {"sign": "auto"}),
+                ("igl, fast winding", "igl", {"sign": "fast_winding_number"}),
+                ("igl, exact winding", "igl", {"sign": "winding_number"}),
+                ("mesh_to_sdf sample (500k)", "mesh_to_sdf", m2s_options))
+
+    # ---- error of each backend against the reference, at points off the grid nodes
+    error_rows, grid_rows = [], []
+    for name, (mesh, truth) in tqdm(cases.items(), desc="error vs reference"):
+        points = query_points(mesh, count, seed=1)
+        distance, _ = reference_distance_and_winding(mesh, points, name)
+        _, winding = reference_distance_and_winding(truth, points, name)
+        reference = np.where(winding > 0.5, -distance, distance)
+        kind = "furniture" if name in furniture else "irregular"
+        for label, backend, options in variants:
+            values, _ = signed_distance(mesh, points, backend=backend, include_floor=False, name=name, **options)
+            error_rows.append([name, kind, len(mesh.faces), label] + errors(values, reference))
+        # what the policy sees: the default grid, sampled trilinearly at the same points
+        grid, seconds, cpu = timed(compute_sdf_grid, mesh, resolution=resolution, include_floor=False, name=name,
+                                   progress=False)
+        sampled, _ = grid.sample(points)
+        grid_rows.append([name, len(mesh.faces), f"{seconds:.2f}", f"{cpu:.2f}", f"{1000 * grid.spacing.max():.1f}"]
+                         + errors(sampled.astype(np.float64), reference))
+
+    # ---- grid time per backend and per mesh size
+    time_rows = []
+    sizes = {f"icosphere, {20 * 4 ** s} faces": trimesh.creation.icosphere(subdivisions=s, radius=0.5)
+             for s in ((2, 3, 4) if args.quick else (2, 3, 4, 5))}
+    for mesh in sizes.values():
+        mesh.apply_translation((0, 0, 0.5))
+    timing_meshes = {**furniture, **sizes}
+    for name, mesh in tqdm(timing_meshes.items(), desc=f"{resolution}^3 grids"):
+        # the largest mesh with the default only: the comparison is made on the others
+        for label, _, options in (variants[:1] if len(mesh.faces) > 10_000 else variants[:3]):
+            _, seconds, cpu = timed(compute_sdf_grid, mesh, resolution=resolution, name=name, progress=False, **options)
+            time_rows.append([name, len(mesh.faces), label, resolution, f"{seconds:.2f}", f"{cpu:.2f}"])
+    chair_name = next(iter(furniture))
+    chair = furniture[chair_name]
+    _, seconds, cpu = timed(compute_sdf_grid, chair, resolution=resolution, backend="mesh_to_sdf", name=chair_name,
+                            progress=True, **m2s_options)
+    time_rows.append([chair_name, len(chair.faces), "mesh_to_sdf sample (500k)", resolution, f"{seconds:.2f}",
+                      f"{cpu:.2f}"])
+    try:
+        _, seconds, cpu = timed(compute_sdf_grid, chair, resolution=64, backend="mesh_to_sdf", name=chair_name,
+                                progress=True, surface_point_method="scan")
+        time_rows.append([chair_name, len(chair.faces), "mesh_to_sdf scan (EGL, 100 scans)", 64, f"{seconds:.2f}",
+                          f"{cpu:.2f}"])
+    except Exception as error:  # report, do not hide, that scanning is unavailable here
+        time_rows.append([chair_name, len(chair.faces), "mesh_to_sdf scan", 64, f"unavailable: {error}"[:120], ""])
+
+    # ---- sampling throughput: bodies x 67 markers
+    grid = compute_sdf_grid(furniture[chair_name], resolution=resolution, name=chair_name, progress=False)
+    rng = np.random.default_rng(2)
+    sample_rows = []
+    batches = [("markers", b, body_markers(rng, b, grid.box_min, grid.box_max)) for b in (1, 256, 4096)]
+    batches.append(("uniform random", 256, rng.uniform(grid.box_min, grid.box_max, (256, 67, 3)).astype(np.float32)))
+    for layout, bodies, points in batches:
+        for threads in (1, 2):
+            torch.set_num_threads(threads)
+            for label, batch in (("numpy", points), ("torch", torch.from_numpy(points))):
+                grid.sample(batch)
+                repeats = max(5, 4000 // bodies)
+                start = time.perf_counter()
+                for _ in range(repeats):
+                    grid.sample(batch, clip=0.5, normalize_gradients=True)
+                per_call = (time.perf_counter() - start) / repeats
+                sample_rows.append([f"{bodies} x 67, {layout}", label, threads, f"{1000 * per_call:.3f}",
+                                    f"{bodies * 67 / per_call / 1e6:.2f}"])
+    torch.set_num_threads(2)
+    load_after = os.getloadavg()[0]
+
+    error_headers = ["mean |err| (mm)", "max |err| (mm)", "sign errors (%)", "sign errors beyond 1 cm (%)"]
+    body = f"""
+Reference: `core.geometry.sdf_reference`, brute force over every triangle (exact point-triangle
+distance, exact generalized winding number, inside where it exceeds 1/2), sharing no code with
+the backends. {count} query points per mesh, half uniform over the box grown by 0.5 m, half
+within a few centimetres of the surface (normal, sigma 3 cm). Floor left out here so that it
+cannot hide errors under z = 0 (the grids include it by default). For the mesh with flipped
+faces the sign is judged by the unflipped armchair (same geometry). The machine is shared:
+load average {load_before:.1f} at the start and {load_after:.1f} at the end on 2 cores, so wall
+times are inflated; CPU time (all threads of this process) is the steadier measure of work.
+
+### Backend error at the query points (direct evaluation, no grid)
+{markdown_table(["mesh", "kind", "faces", "backend"] + error_headers, error_rows)}
+
+### Default grid ({resolution}^3, igl auto) sampled trilinearly at the same points
+{markdown_table(["mesh", "faces", "grid wall (s)", "grid CPU (s)", "node spacing (mm)"] + error_headers, grid_rows)}
+
+### Grid time per backend and mesh size (floor included)
+{markdown_table(["mesh", "faces", "backend", "grid", "wall (s)", "CPU (s)"], time_rows)}
+
+### Sampling throughput (value + gradient, clip 0.5 m, normalised gradients, CPU)
+{markdown_table(["points", "input", "torch threads", "ms per call", "million points/s"], sample_rows)}
+"""
+    write_section("sdf", "SDF grids", body, command="python -m benchmarks.bench_sdf" + (" --quick" if args.quick else ""))
+    print(body)
+
+
+if __name__ == "__main__":
+    main()
