@@ -18,6 +18,18 @@ class NavigationError(DimosError):
     """A goal or start cannot be reached on the navigation mesh."""
 
 
+class UnusablePointError(NavigationError):
+    """A start or goal that is inside furniture, off the navmesh or unreachable.
+
+    `role` is "start" or "goal", `point` the (x, y) given, `nearest` the nearest reachable
+    (x, y), so that a caller can offer to move the point there.
+    """
+
+    def __init__(self, message: str, role: str, point, nearest):
+        super().__init__(message)
+        self.role, self.point, self.nearest = role, tuple(point), tuple(nearest)
+
+
 class ModelFileError(InputError):
     """A weights or body-model file is missing or malformed."""
 

@@ -7,7 +7,7 @@ from pathlib import Path
 
 import numpy as np
 
-from ..errors import InputError, NavigationError
+from ..errors import InputError, UnusablePointError
 from . import directions as directions_mod
 from .job_files import write_json_atomic
 
@@ -37,9 +37,9 @@ def run_plan(job_dir: Path, inputs: dict, progress) -> dict:
     problems = []
     try:
         find_path(nav, start, start)
-    except NavigationError as exc:
+    except UnusablePointError as exc:
         snapped = find_path(nav, start, start, snap=True)[0]
-        problems.append({"step": None, "goal": None, "message": f"the character's {_for_user(exc)}",
+        problems.append({"step": None, "goal": None, "message": f"the character's {exc}",
                          "nearest": _world(snapped[None], floor_offset)[0]})
         start = snapped[:2]
 
@@ -53,10 +53,10 @@ def run_plan(job_dir: Path, inputs: dict, progress) -> dict:
                             f"step {index + 1}, goal {goal_index + 1}")
             try:
                 path = find_path(nav, position, goal)
-            except NavigationError as exc:
+            except UnusablePointError as exc:
                 path = find_path(nav, position, goal, snap=True)
                 problems.append({"step": index, "goal": goal_index,
-                                 "message": f"step {index + 1}, goal {goal_index + 1}: {_for_user(exc)}",
+                                 "message": f"step {index + 1}, goal {goal_index + 1}: {exc}",
                                  "nearest": _world(path[-1:], floor_offset)[0]})
             segments.append({"goal": goal_index, "points": _world(path, floor_offset), "length": path_length(path)})
             position = path[-1][:2]
@@ -67,11 +67,6 @@ def run_plan(job_dir: Path, inputs: dict, progress) -> dict:
                     "tight_triangles": int(len(nav.tight_mesh.triangles)),
                     "path_area": float(nav.path_mesh.area)}})
     return {"plan": PLAN_FILE, "problems": len(problems), "walks": len(walks)}
-
-
-def _for_user(exc: NavigationError) -> str:
-    # The navigation message also addresses programmers (snap=True); the panel offers a Snap button.
-    return str(exc).replace(", or pass snap=True to do it automatically", "")
 
 
 def _world(points: np.ndarray, floor_offset: float) -> list:

@@ -7,7 +7,7 @@ from typing import Optional
 
 import numpy as np
 
-from core.errors import NavigationError
+from core.errors import NavigationError, UnusablePointError
 from core.navigation.adapter import yup_to_zup, zup_to_yup
 from core.navigation.navmesh import NavMesh
 
@@ -79,8 +79,8 @@ def _resolve(nav, xy: np.ndarray, role: str, snap: bool, island: Optional[int]) 
     else:
         problem = (f"{where} is off the navmesh: not on the walkable floor (outside the room, or closer "
                    f"than {mesh.agent_radius:.2f} m to a wall or object)")
-    raise NavigationError(f"{problem}; the nearest reachable point is {_fmt(nearest[0])}. "
-                          f"Move the {role} there, or pass snap=True to do it automatically.")
+    raise UnusablePointError(f"{problem}; the nearest reachable point is {_fmt(nearest[0])}. "
+                             f"Move the {role} there.", role=role, point=xy, nearest=nearest[0])
 
 
 def find_path(nav, start, goal, snap: bool = False,

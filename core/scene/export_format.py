@@ -23,7 +23,7 @@ from typing import Iterable, Optional, Union
 
 import numpy as np
 
-from core.errors import InputError  # core.errors imports nothing, so Blender can load it too
+from ..errors import InputError  # relative: inside Blender this package is the extension's own copy
 
 FORMAT_NAME = "dimos-scene"
 FORMAT_VERSION = 1

@@ -80,6 +80,8 @@ def test_goal_inside_furniture_names_the_object(hand_nav, goal, name):
     assert f"({goal[0]:.2f}, {goal[1]:.2f})" in message
     nearest = _nearest_from(message)
     assert hand_nav.path_mesh.contains(nearest[None])[0]
+    # the same point is given to callers as data, for a "snap the goal there" button
+    assert error.value.role == "goal" and np.allclose(error.value.nearest, nearest, atol=0.006)
     snapped = find_path(hand_nav, (0.5, 2.0), goal, snap=True)
     assert np.allclose(snapped[-1, :2], nearest, atol=0.006)
     assert_clear_path(hand_nav, snapped)
