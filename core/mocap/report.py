@@ -181,6 +181,11 @@ def write_report(corpus: Corpus, out: Path = DOC) -> Path:
         "",
         "- Sitting and lying are thin: the CMU interaction clips are about 72 s, lying is on the floor (no bed), "
         "and the two stool clips are perches. Mirroring doubles the data but not its variety.",
+        "- Standing still (idle) is nearly absent: the Bandai clips start walking within a few frames, and no "
+        "clip lies down (the two lying clips start on the floor), so lie_down has no data at all.",
+        "- Turning Bandai clips in the 'active' style keep a little more sliding after cleanup than before "
+        "(about 0.2 cm per contact frame): the foot pivots on the floor while its contact run lasts, and one "
+        "pin per run holds the pivoting joints in place only approximately.",
         "- Wrists, head and toes keep their parent's rotation: the sources' hand and head bones are too short or "
         "missing (Bandai's end sites have zero length) to give a reliable orientation.",
         "- The bones from the pelvis to the hips and from the chest to the clavicles are not fitted: where each "
