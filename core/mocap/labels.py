@@ -20,6 +20,8 @@ TURN_RATE = np.radians(30.0)  # rad/s of heading, averaged over a second
 LYING_PELVIS = 0.3       # m: a pelvis lower than this when down is lying, not sitting
 DOWN_DROP = 0.10         # m below standing height before a clip counts as going down at all
 LEVEL_BAND = 0.05        # m around the standing and the down height that counts as "at" it
+STRAIGHT_THIGH_DEG = 30.0  # thighs closer to vertical than this: standing
+SEATED_THIGH_DEG = 40.0    # thighs further from vertical than this (with a low pelvis): seated
 
 
 def heading(joints: np.ndarray) -> np.ndarray:
@@ -61,7 +63,8 @@ def locomotion_labels(joints: np.ndarray, fps: float, kind: str) -> np.ndarray:
 def interaction_labels(joints: np.ndarray, fps: float, feet_down: np.ndarray | None = None) -> np.ndarray:
     """Labels (T,) for a clip that sits or lies down: by pelvis height.
 
-    Standing height is the clip's 95th percentile of pelvis height, the down height its 5th.
+    Standing height is the 75th percentile of pelvis height where the thighs hang straight, the down
+    height its 5th percentile; down frames also need bent thighs (or a lying pelvis).
     Frames near standing height are locomotion (idle/walk/turns), near the down height seated
     (or lying, below LYING_PELVIS), and the stretches between are sit_down / stand_up (or
     lie_down / get_up) by which way they go; a dip that comes back up is standing.
@@ -85,14 +88,30 @@ def interaction_labels(joints: np.ndarray, fps: float, feet_down: np.ndarray | N
     return labels
 
 
+def thigh_flexion(joints: np.ndarray) -> np.ndarray:
+    """Mean angle (T,) in degrees of the two thighs from hanging straight down."""
+    angles = []
+    for hip, knee in ((1, 4), (2, 5)):
+        thigh = joints[:, knee] - joints[:, hip]
+        cos = -thigh[:, 2] / np.maximum(np.linalg.norm(thigh, axis=-1), 1e-9)
+        angles.append(np.degrees(np.arccos(np.clip(cos, -1.0, 1.0))))
+    return 0.5 * (angles[0] + angles[1])
+
+
 def _height_labels(joints: np.ndarray, fps: float) -> np.ndarray:
     z = _smooth(joints[:, 0, 2], fps / 5)
-    standing, down = np.percentile(z, 95), np.percentile(z, 5)
+    # Standing height is taken where the thighs hang straight (a perch on a high stool can put
+    # the pelvis higher than standing does); down frames need bent thighs or a lying pelvis.
+    flexion = _smooth(thigh_flexion(joints), fps / 5)
+    upright = flexion < STRAIGHT_THIGH_DEG
+    standing = np.percentile(z[upright] if upright.sum() > fps / 2 else z, 75)
+    down = np.percentile(z, 5)
     labels = locomotion_labels(joints, fps, "walk")
     if standing - down < DOWN_DROP:
         return labels
     lying = down < LYING_PELVIS
-    state = np.where(z > standing - LEVEL_BAND, 1, np.where(z < down + LEVEL_BAND, -1, 0))
+    is_down = (z < down + LEVEL_BAND) & ((flexion > SEATED_THIGH_DEG) | (z < LYING_PELVIS))
+    state = np.where(z > standing - LEVEL_BAND, 1, np.where(is_down, -1, 0))
     names = ("lie_down", "lying", "get_up") if lying else ("sit_down", "seated", "stand_up")
     labels = np.where(state == -1, LABEL_INDEX[names[1]], labels)
     n = len(z)

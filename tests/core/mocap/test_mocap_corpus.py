@@ -101,3 +101,16 @@ def test_broken_corpus_file_is_an_input_error(tmp_path):
     bad.write_bytes(b"not a zip")
     with pytest.raises(InputError, match="corpus.npz"):
         Corpus.load(bad)
+
+
+def test_perch_on_a_high_stool_is_seated(mocap_dir, body):
+    # 141_17: the pelvis barely drops (higher than standing on the stool); the feet leave the floor.
+    item = ClipFile(mocap_dir / "cmu" / "interaction" / "141_17.bvh", "cmu", "cmu_interaction", None, "none", True)
+    record, reason = process_clip(item, body, np.zeros(10))
+    assert reason is None
+    names = [MOTION_LABELS[i] for i in record["labels"]]
+    order = [n for i, n in enumerate(names) if i == 0 or n != names[i - 1]]
+    sit = order.index("sit_down")
+    assert order[sit: sit + 3] == ["sit_down", "seated", "stand_up"], order
+    assert names.count("seated") / 30 > 3.0
+    assert "lying" not in names and "get_up" not in names
