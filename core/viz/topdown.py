@@ -40,7 +40,8 @@ def draw_topdown(nav, out_path, start=None, goal=None, body=None, snap: bool = F
                  title: Optional[str] = None) -> Path:
     """Draw `nav` (a SceneNavigation) and save a PNG at out_path.
 
-    start, goal: (x, y) to plan and draw a path between; body: (x, y, heading_deg) where the
+    start, goal: (x, y) to plan and draw a path between (goal may be a sequence of goals,
+    walked in order); body: (x, y, heading_deg) where the
     walkability map is drawn. A start or goal that cannot be used is drawn anyway, with the
     error message and, dashed, the path to the nearest reachable point.
     """
@@ -64,20 +65,28 @@ def draw_topdown(nav, out_path, start=None, goal=None, body=None, snap: bool = F
               Patch(facecolor=COLOURS["wall"], label="walls")]
     message = None
     if start is not None and goal is not None:
-        try:
-            path, dashed = find_path(nav, start, goal, snap=snap), False
-        except NavigationError as error:
-            message = str(error)
-            path, dashed = find_path(nav, start, goal, snap=True), True
-        ax.plot(path[:, 0], path[:, 1], color=COLOURS["route"], lw=2.4, ls="--" if dashed else "-",
-                marker="o", ms=4, zorder=6)
-        ax.plot(*start[:2], marker="o", ms=11, color="#1e8449", mec="white", mew=1.5, zorder=7)
-        ax.plot(*goal[:2], marker="*", ms=17, color="#922b21", mec="white", mew=1.2, zorder=7)
-        length = float(np.linalg.norm(np.diff(path[:, :2], axis=0), axis=1).sum())
+        # `goal` is one (x, y) or a sequence of them, walked in order: one leg each.
+        goals = np.atleast_2d(np.asarray(goal, dtype=float))[:, :2]
+        position, length, n_points, dashed = np.asarray(start, dtype=float)[:2], 0.0, 0, False
+        for target in goals:
+            try:
+                path = find_path(nav, position, target, snap=snap)
+            except NavigationError as error:
+                message = message or str(error)
+                path, dashed = find_path(nav, position, target, snap=True), True
+            ax.plot(path[:, 0], path[:, 1], color=COLOURS["route"], lw=2.4, ls="--" if dashed else "-",
+                    marker="o", ms=4, zorder=6)
+            ax.plot(*target, marker="*", ms=17, color="#922b21", mec="white", mew=1.2, zorder=7)
+            length += float(np.linalg.norm(np.diff(path[:, :2], axis=0), axis=1).sum())
+            n_points += len(path)
+            position = path[-1, :2]
+        ax.plot(*np.asarray(start, dtype=float)[:2], marker="o", ms=11, color="#1e8449", mec="white", mew=1.5,
+                zorder=7)
         legend += [Line2D([], [], color=COLOURS["route"], lw=2.4, marker="o", ms=4,
-                          ls="--" if dashed else "-", label=f"path ({length:.2f} m, {len(path)} waypoints)"),
+                          ls="--" if dashed else "-", label=f"path ({length:.2f} m, {n_points} waypoints)"),
                    Line2D([], [], ls="", marker="o", ms=9, color="#1e8449", label="start"),
-                   Line2D([], [], ls="", marker="*", ms=13, color="#922b21", label="goal")]
+                   Line2D([], [], ls="", marker="*", ms=13, color="#922b21",
+                          label="goal" if len(goals) == 1 else f"goals ({len(goals)})")]
 
     if body is not None:
         pelvis, forward = np.array(body[:2], dtype=float), heading_vector(body[2])
