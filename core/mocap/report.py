@@ -146,7 +146,7 @@ def write_report(corpus: Corpus, out: Path = DOC) -> Path:
         "",
         "## Minutes per label",
         "",
-        _table(["label", "min", "min with mirrors", "of which val", "Bandai", "CMU walk", "CMU interaction"],
+        _table(["label", "min", "min with mirrors", "val (with mirrors)", "Bandai", "CMU walk", "CMU interaction"],
                [[r[0]] + [f"{v:.2f}" for v in r[1:]] for r in label_minutes(corpus)]),
         "",
         "## Minutes per style (originals)",
