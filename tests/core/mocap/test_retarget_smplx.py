@@ -130,3 +130,20 @@ Frame Time: 0.1
 """
     with pytest.raises(InputError, match="unknown skeleton"):
         load_source_motion(parse_bvh(text, "thing.bvh"), body.rest_joints()[:22])
+
+
+def test_unit_and_axis_conversion():
+    from core.mocap.source import detect_unit, to_z_up
+    leg_m = 0.82
+    for unit, factor in (("m", 1.0), ("cm", 0.01), ("mm", 0.001), ("inch", 0.0254), ("cmu_asf", 0.0254 / 0.45)):
+        assert detect_unit(leg_m / factor, "x.bvh") == (unit, factor)
+    with pytest.raises(InputError, match="zero length"):
+        detect_unit(0.0, "x.bvh")
+    for k in range(3):
+        for sign in (1.0, -1.0):
+            up = np.zeros(3)
+            up[k] = sign
+            r = to_z_up(up)
+            np.testing.assert_allclose(r @ up, [0, 0, 1])
+            np.testing.assert_allclose(r @ r.T, np.eye(3))
+            assert np.linalg.det(r) == pytest.approx(1.0)
