@@ -36,18 +36,17 @@ import torch
 from core.body.blender_asset import export_body_asset
 from core.body.model import BodyModel
 from core.body.motion_io import Motion, save_motion
-from core.mocap.bvh import read_bvh
-from core.mocap.retarget import retarget
-from core.mocap.source import load_source_motion
+from core.mocap.corpus import ClipFile, process_clip
 from core.paths import mocap_dir
 torch.set_num_threads(1)
 out = sys.argv[1]
 export_body_asset(np.zeros(10), out + '/asset.npz')
 body = BodyModel.load()
-bvh = read_bvh(mocap_dir() / 'bandai' / 'dataset-2' / 'data' / 'dataset-2_walk_normal_001.bvh')
-clip = retarget(load_source_motion(bvh, body.rest_joints(np.zeros(10))[:22]), body, iterations=10)
-save_motion(Motion(trans=clip.trans, root_orient=clip.root_orient, pose_body=clip.pose_body,
-                   betas=clip.betas, fps=clip.fps), out + '/clip.npz')
+bvh = mocap_dir() / 'bandai' / 'dataset-2' / 'data' / 'dataset-2_walk_normal_001.bvh'
+clip, dropped = process_clip(ClipFile(bvh, 'bandai', 'bandai', 'walk', 'normal', False), body, np.zeros(10))
+assert clip is not None, dropped
+save_motion(Motion(trans=clip['trans'], root_orient=clip['root_orient'], pose_body=clip['pose_body'],
+                   betas=clip['betas'], fps=clip['fps']), out + '/clip.npz')
 """
 
 

@@ -4,7 +4,7 @@ torch) so that Blender's side is checked against an independent implementation.
 
 Usage: python bake_core_side.py TASKS.json  (a list of tasks, run in order)
   {"kind": "asset", "betas": [10 numbers], "out": "asset.npz"}
-  {"kind": "clip", "bvh": "path.bvh", "seconds": 4.0, "iterations": 10, "out": "clip.npz"}
+  {"kind": "clip", "bvh": "path.bvh", "seconds": 4.0, "out": "clip.npz"}  (a Bandai walk)
   {"kind": "reshape", "motion": "m.npz", "betas": [10 numbers], "out": "m2.npz"}
   {"kind": "fk", "motion": "m.npz", "times": [seconds...] or null, "out": "joints.npz"}
 "reshape" keeps a motion's poses and translation and gives it another body shape.
@@ -22,21 +22,23 @@ from core.body.blender_asset import export_body_asset
 from core.body.forward_kinematics import forward_kinematics
 from core.body.model import BodyModel
 from core.body.motion_io import Motion, load_motion, save_motion
-from core.mocap.bvh import read_bvh
-from core.mocap.retarget import retarget
-from core.mocap.source import load_source_motion
+from core.mocap.corpus import ClipFile, process_clip
 
 torch.set_num_threads(1)
 
 
 def make_clip(task: dict) -> None:
+    """One clip exactly as the corpus makes it: retargeted, feet cleaned, at 30 fps."""
     body = BodyModel.load()
-    bvh = read_bvh(task["bvh"])
-    source = load_source_motion(bvh, body.rest_joints(np.zeros(10))[:22], name=Path(task["bvh"]).stem)
-    motion = retarget(source, body, iterations=int(task.get("iterations", 10)))
-    frames = min(motion.n_frames, int(round(task["seconds"] * motion.fps)) + 1)
-    save_motion(Motion(trans=motion.trans[:frames], root_orient=motion.root_orient[:frames],
-                       pose_body=motion.pose_body[:frames], betas=motion.betas, fps=motion.fps), task["out"])
+    item = ClipFile(Path(task["bvh"]), source="bandai", group="bandai", kind="walk", style="normal",
+                    interaction=False)
+    record, dropped = process_clip(item, body, np.zeros(10))
+    if record is None:
+        raise SystemExit(f"{task['bvh']}: the corpus would drop this clip ({dropped})")
+    frames = min(len(record["trans"]), int(round(task["seconds"] * record["fps"])) + 1)
+    save_motion(Motion(trans=record["trans"][:frames], root_orient=record["root_orient"][:frames],
+                       pose_body=record["pose_body"][:frames], betas=record["betas"], fps=record["fps"]),
+                task["out"])
 
 
 def _resample_rotations(axis_angle: np.ndarray, source_times: np.ndarray, times: np.ndarray) -> np.ndarray:

@@ -56,7 +56,7 @@ def core_data(mocap_dir: Path) -> dict:
     tasks = [
         {"kind": "asset", "betas": [0.0] * 10, "out": str(paths["asset"])},
         {"kind": "asset", "betas": OTHER_BETAS, "out": str(paths["asset_other"])},
-        {"kind": "clip", "bvh": str(mocap_dir / CLIP_BVH), "seconds": CLIP_SECONDS, "iterations": 10,
+        {"kind": "clip", "bvh": str(mocap_dir / CLIP_BVH), "seconds": CLIP_SECONDS,
          "out": str(paths["clip"])},
         {"kind": "reshape", "motion": str(paths["clip"]), "betas": OTHER_BETAS, "out": str(paths["clip_other"])},
         {"kind": "fk", "motion": str(paths["clip"]), "times": None, "out": str(paths["fk_clip"])},
