@@ -76,8 +76,8 @@ def write_contact_sheets(model, rollouts: dict, clips, out_dir: Path) -> list[st
         names = [n for n in names if n in rollouts and n in model.labels]
         if not names:
             continue
-        fig = plt.figure(figsize=(13, 1.5 * 2 * len(names)))
-        grid = fig.add_gridspec(2 * len(names), 2, width_ratios=[6, 1])
+        fig = plt.figure(figsize=(10, 1.3 * 2 * len(names)))
+        grid = fig.add_gridspec(2 * len(names), 2, width_ratios=[5, 1])
         for i, name in enumerate(names):
             real = _real_example(clips, model.labels.index(name), length)
             ax, top = fig.add_subplot(grid[2 * i, 0]), fig.add_subplot(grid[2 * i, 1])

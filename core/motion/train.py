@@ -60,7 +60,14 @@ def parse_args(argv=None):
 
 
 def checkpoint_path(out: Path) -> Path:
-    return out.with_suffix(".ckpt")
+    """Checkpoints (weights, optimiser, random state: tens of MB) live in the cache, not in models/."""
+    from core.paths import cache_dir
+    return cache_dir() / "motion-training" / f"{out.stem}.ckpt"
+
+
+def loss_curve_path(out: Path) -> Path:
+    from core.paths import REPO_ROOT
+    return REPO_ROOT / "docs" / "images" / f"motion_loss_{out.stem}.png"
 
 
 def load_training_clips(sources: str, max_clips: int | None):
@@ -259,7 +266,7 @@ class Trainer:
                 self.elapsed = time.monotonic() - start
                 if time.monotonic() - last_save > 60 * self.args.checkpoint_minutes:
                     self.save_checkpoint()
-                    plot_losses(self.history, self.args.out.with_suffix(".loss.png"), self.args.out.name)
+                    plot_losses(self.history, loss_curve_path(self.args.out), self.args.out.name)
                     last_save = time.monotonic()
         finally:
             bar.close()
@@ -289,7 +296,7 @@ def main(argv=None) -> int:
         print(f"resumed at iteration {trainer.iteration} ({trainer.elapsed / 60:.1f} min trained)")
     trainer.run()
     complete = trainer.iteration >= trainer.total_iters
-    plot_losses(trainer.history, args.out.with_suffix(".loss.png"), args.out.name)
+    plot_losses(trainer.history, loss_curve_path(args.out), args.out.name)
     sources = sorted({c.source for c in clips})
     meta = {"training_command": "python -m core.motion.train " + " ".join(argv if argv is not None else sys.argv[1:]),
             "seed": args.seed, "sources": sources, "n_clips": len(clips), "n_frames": int(len(data.pelvis)),
