@@ -21,7 +21,8 @@ BANDAI = ("Bandai Namco Research Motion Dataset (© 2022 Bandai Namco Research I
 
 
 def _licence_section(sources: list[str]) -> list[str]:
-    uses_bandai = any("bandai" in s.lower() for s in sources)
+    # no record of the sources: assume the most restrictive licence
+    uses_bandai = any("bandai" in s.lower() for s in sources) or not sources
     lines = ["## Data and licence", ""]
     if uses_bandai:
         lines += [f"- {BANDAI}: locomotion in many styles. **These weights are trained on it and inherit its "
@@ -84,11 +85,15 @@ def write_card(weights: Path) -> Path:
              f"- Seed {meta.get('seed')}, {meta.get('iterations')} iterations, {meta.get('threads')} CPU threads, "
              f"**{meta.get('training_minutes')} minutes** of training (measured; data preparation not included).",
              f"- Data: {meta.get('n_clips')} training clips from {', '.join(meta.get('sources', []))}, "
-             f"{meta.get('n_frames')} frames with time-warped copies.", ""] + _metrics_section(ev) + ["",
-             "## Limits", "",
-             "- Sitting and lying come from a few CMU clips (mirrored and time-warped): fewer poses and seat "
-             "heights than locomotion; expect less variety there.",
-             "- Hands, face and global scene awareness are not modelled: the model knows only the body.", ""]
+             f"{meta.get('n_frames')} frames with time-warped copies."]
+    if not meta.get("complete", True):
+        lines.append(f"- **Stopped by the time limit at iteration {meta.get('iterations')} of "
+                     f"{meta.get('planned_iterations')}**; `--resume` with the same command continues from the checkpoint.")
+    lines += [""] + _metrics_section(ev) + ["",
+              "## Limits", "",
+              "- Sitting and lying come from a few CMU clips (mirrored and time-warped): fewer poses and seat "
+              "heights than locomotion; expect less variety there. The corpus has no `lie_down` frames.",
+              "- Hands, face and scene awareness are not modelled: the model knows only the body.", ""]
     out = weights.with_suffix(".md")
     out.write_text("\n".join(lines))
     return out

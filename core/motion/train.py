@@ -80,7 +80,24 @@ def load_training_clips(sources: str, max_clips: int | None):
         clips = clips[:max_clips]
     if not clips:
         raise InputError(f"corpus: no training clips for sources={sources!r}")
-    return clips, tuple(MOTION_LABELS), tuple(STYLES)
+    return clips, tuple(MOTION_LABELS), tuple(STYLES), corpus.info.get("fingerprint", "unknown")
+
+
+def cached_window_set(clips, styles, labels, key: str, time_warp: bool) -> WindowSet:
+    """Windows are slow to build (time warps need forward kinematics): keep them in the cache,
+    keyed by the corpus fingerprint and the options, so --resume starts training at once."""
+    from dataclasses import asdict
+    from core.paths import cache_dir
+    path = cache_dir() / "motion-training" / f"windows-{key}-{len(clips)}-warp{int(time_warp)}.pt"
+    if path.is_file():
+        try:
+            return WindowSet(**torch.load(path, weights_only=False))
+        except (OSError, RuntimeError, TypeError, EOFError):
+            pass  # a broken cache file is rebuilt
+    data = build_window_set(clips, styles, labels, time_warp=time_warp)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    torch.save(asdict(data), path)
+    return data
 
 
 def canonical_windows(frames: BodyFrames, n_seed: int) -> BodyFrames:
@@ -284,8 +301,8 @@ def main(argv=None) -> int:
     random.seed(args.seed)
     np.random.seed(args.seed)
     t0 = time.monotonic()
-    clips, labels, styles = load_training_clips(args.sources, args.max_clips)
-    data = build_window_set(clips, styles, labels, time_warp=not args.no_time_warp)
+    clips, labels, styles, fingerprint = load_training_clips(args.sources, args.max_clips)
+    data = cached_window_set(clips, styles, labels, f"{fingerprint}-{args.sources}", not args.no_time_warp)
     print(f"{len(clips)} clips, {len(data.pelvis)} frames with time warps, data ready in {time.monotonic() - t0:.0f} s")
     trainer = Trainer(args, data, labels, styles)
     ckpt = checkpoint_path(args.out)
