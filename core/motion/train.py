@@ -175,6 +175,8 @@ class Trainer:
         self.total_iters = args.single_iters + args.rollout_iters
         self.iteration = 0
         self.history: list[dict] = []
+        # every command that trained these weights (a resumed run may change the schedule)
+        self.commands: list[str] = []
         self.elapsed = 0.0
         self.weights = LossWeights(kl=args.kl_weight)
         lengths = {1: c.n_frames, 2: c.n_seed + args.rollout_primitives * c.n_future}
@@ -187,7 +189,8 @@ class Trainer:
     def state(self) -> dict:
         return {"net": self.net.state_dict(), "optimizer": self.optimizer.state_dict(), "iteration": self.iteration,
                 "history": self.history, "elapsed": self.elapsed, "generator": self.generator.get_state(),
-                "torch_rng": torch.get_rng_state(), "config": self.config.to_dict(), "args": vars(self.args)}
+                "torch_rng": torch.get_rng_state(), "config": self.config.to_dict(), "args": vars(self.args),
+                "commands": self.commands}
 
     def load_state(self, state: dict) -> None:
         self.net.load_state_dict(state["net"])
@@ -195,6 +198,7 @@ class Trainer:
         self.iteration, self.history, self.elapsed = state["iteration"], state["history"], state["elapsed"]
         self.generator.set_state(state["generator"])
         torch.set_rng_state(state["torch_rng"])
+        self.commands = list(state.get("commands", []))
 
     def save_checkpoint(self) -> None:
         path = checkpoint_path(self.args.out)
@@ -311,11 +315,12 @@ def main(argv=None) -> int:
             raise InputError(f"--resume: no checkpoint at {ckpt}")
         trainer.load_state(torch.load(ckpt, map_location="cpu", weights_only=False))
         print(f"resumed at iteration {trainer.iteration} ({trainer.elapsed / 60:.1f} min trained)")
+    trainer.commands.append("python -m core.motion.train " + " ".join(argv if argv is not None else sys.argv[1:]))
     trainer.run()
     complete = trainer.iteration >= trainer.total_iters
     plot_losses(trainer.history, loss_curve_path(args.out), args.out.name)
     sources = sorted({c.source for c in clips})
-    meta = {"training_command": "python -m core.motion.train " + " ".join(argv if argv is not None else sys.argv[1:]),
+    meta = {"training_command": " && ".join(trainer.commands),
             "seed": args.seed, "sources": sources, "n_clips": len(clips), "n_frames": int(len(data.pelvis)),
             "iterations": trainer.iteration, "training_minutes": round(trainer.elapsed / 60, 1),
             "threads": args.threads, "complete": complete, "planned_iterations": trainer.total_iters,
