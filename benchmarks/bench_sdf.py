@@ -33,6 +33,9 @@ def furniture_meshes() -> dict[str, trimesh.Trimesh]:
     return meshes
 
 
+FLIPPED = "armchair, 30% faces flipped"
+
+
 def irregular_meshes() -> dict[str, tuple[trimesh.Trimesh, trimesh.Trimesh]]:
     """name -> (mesh, mesh whose winding number defines inside for the reference)."""
     rng = np.random.default_rng(0)
@@ -54,7 +57,7 @@ def irregular_meshes() -> dict[str, tuple[trimesh.Trimesh, trimesh.Trimesh]]:
     non_manifold = trimesh.util.concatenate([a, b, fin])
     # Flipping faces changes no geometry: the true inside is still the armchair's.
     return {"open box (no top)": (open_top, open_top), "sphere with 10% of faces removed": (holed, holed),
-            "armchair, 30% faces flipped": (flipped, chair), "armchair without undersides": (no_bottoms, no_bottoms),
+            FLIPPED: (flipped, chair), "armchair without undersides": (no_bottoms, no_bottoms),
             "interpenetrating boxes + fin (non-manifold)": (non_manifold, non_manifold)}
 
 
@@ -108,6 +111,8 @@ def main() -> None:
 
     # ---- error of each backend against the reference, at points off the grid nodes
     error_rows, grid_rows = [], []
+    summary: dict[str, list] = {}  # backend label -> (mesh, max error, sign error rate)
+    furniture_grid_seconds, grid_means, cpu_seconds = [], [], {}
     for name, (mesh, truth) in tqdm(cases.items(), desc="error vs reference"):
         points = query_points(mesh, count, seed=1)
         distance, _ = reference_distance_and_winding(mesh, points, name)
@@ -117,10 +122,14 @@ def main() -> None:
         for label, backend, options in variants:
             values, _ = signed_distance(mesh, points, backend=backend, include_floor=False, name=name, **options)
             error_rows.append([name, kind, len(mesh.faces), label] + errors(values, reference))
+            summary.setdefault(label, []).append((name, np.abs(values - reference).max(),
+                                                  np.mean((values < 0) != (reference < 0))))
         # what the policy sees: the default grid, sampled trilinearly at the same points
         grid, seconds, cpu = timed(compute_sdf_grid, mesh, resolution=resolution, include_floor=False, name=name,
                                    progress=False)
         sampled, _ = grid.sample(points)
+        if name in furniture:
+            grid_means.append(float(np.abs(sampled - reference).mean()))
         grid_rows.append([name, len(mesh.faces), f"{seconds:.2f}", f"{cpu:.2f}", f"{1000 * grid.spacing.max():.1f}"]
                          + errors(sampled.astype(np.float64), reference))
 
@@ -136,10 +145,14 @@ def main() -> None:
         for label, _, options in (variants[:1] if len(mesh.faces) > 10_000 else variants[:3]):
             _, seconds, cpu = timed(compute_sdf_grid, mesh, resolution=resolution, name=name, progress=False, **options)
             time_rows.append([name, len(mesh.faces), label, resolution, f"{seconds:.2f}", f"{cpu:.2f}"])
+            cpu_seconds[(name, label)] = cpu
+            if name in furniture and label == variants[0][0]:
+                furniture_grid_seconds.append(seconds)
     chair_name = next(iter(furniture))
     chair = furniture[chair_name]
     _, seconds, cpu = timed(compute_sdf_grid, chair, resolution=resolution, backend="mesh_to_sdf", name=chair_name,
                             progress=True, **m2s_options)
+    m2s_grid_seconds = seconds
     time_rows.append([chair_name, len(chair.faces), "mesh_to_sdf sample (500k)", resolution, f"{seconds:.2f}",
                       f"{cpu:.2f}"])
     try:
@@ -171,6 +184,32 @@ def main() -> None:
     torch.set_num_threads(2)
     load_after = os.getloadavg()[0]
 
+    oriented = [row for row in summary[variants[0][0]] if row[0] != FLIPPED]
+    m2s = [row for row in summary[variants[3][0]] if row[0] != FLIPPED]
+    large = [name for name, mesh in sizes.items() if 1000 < len(mesh.faces) <= 10_000]
+    furniture_ratio = float(np.mean([cpu_seconds[(n, variants[1][0])] / cpu_seconds[(n, variants[2][0])]
+                                     for n in furniture]))
+    fast_cheaper = sum(cpu_seconds[(n, variants[1][0])] < cpu_seconds[(n, variants[2][0])] for n in large)
+    slowest = max(furniture_grid_seconds)
+    choice = f"""
+### Choice of default: igl, sign "auto"
+- Accuracy: on every mesh with consistently oriented faces (closed, open, holed, non-manifold)
+  igl's largest error was {max(r[1] for r in oriented):.1e} m with
+  {100 * max(r[2] for r in oriented):.2f} % sign errors; mesh_to_sdf ("sample", the method that
+  needs no OpenGL) reached up to {max(r[1] for r in m2s):.2f} m and
+  {100 * max(r[2] for r in m2s):.1f} % sign errors. Neither recovers the inside of the armchair
+  whose faces were flipped at random (igl {100 * dict((r[0], r[2]) for r in summary[variants[0][0]])[FLIPPED]:.0f} %,
+  mesh_to_sdf {100 * dict((r[0], r[2]) for r in summary[variants[3][0]])[FLIPPED]:.0f} % sign errors): fix the
+  orientation before computing a field.
+- Time: a {resolution}^3 igl grid of each generated piece of furniture took at most
+  {slowest:.1f} s wall ({"within" if slowest <= 5 else "over"} the 5 s target); mesh_to_sdf
+  "sample" took {m2s_grid_seconds:.0f} s for the chair; "scan" needs EGL or OSMesa.
+- "auto" means the exact winding number up to 500 triangles and libigl's fast (Barnes-Hut)
+  winding number above (on the furniture the fast one used {furniture_ratio:.2f} times the CPU of
+  the exact one, on average; it used less on {fast_cheaper} of the {len(large)} spheres of
+  1,000-10,000 triangles). The grid's own trilinear error on furniture: {1000 * min(grid_means):.2f}-{1000 * max(grid_means):.2f} mm
+  mean (second table).
+"""
     error_headers = ["mean |err| (mm)", "max |err| (mm)", "sign errors (%)", "sign errors beyond 1 cm (%)"]
     body = f"""
 Reference: `core.geometry.sdf_reference`, brute force over every triangle (exact point-triangle
@@ -182,6 +221,7 @@ faces the sign is judged by the unflipped armchair (same geometry). The machine 
 load average {load_before:.1f} at the start and {load_after:.1f} at the end on 2 cores, so wall
 times are inflated; CPU time (all threads of this process) is the steadier measure of work.
 
+{choice}
 ### Backend error at the query points (direct evaluation, no grid)
 {markdown_table(["mesh", "kind", "faces", "backend"] + error_headers, error_rows)}
 

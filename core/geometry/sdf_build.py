@@ -6,15 +6,15 @@ measured against a brute-force exact reference on generated furniture and on ope
 non-manifold and partly flipped meshes, 4000 points each:
 - igl agrees with the reference to float rounding (0.0 mm mean and max, no sign errors) on
   every mesh whose faces are consistently oriented, open and non-manifold ones included; a
-  128^3 grid of procedural furniture (40-200 faces) took 1.2-3.8 s wall (1.2-2.4 s CPU) on
-  two shared cores, inside the 5 s target; meshes of 1,000-20,000 faces took 9-31 s (done
+  128^3 grid of procedural furniture (40-200 faces) took 1.1-2.8 s wall (1.1-2.2 s CPU) on
+  two shared cores, inside the 5 s target; spheres of 1,280-20,480 faces took 6-14 s (done
   once: grids are cached);
 - mesh_to_sdf's "sample" method (the one that needs no OpenGL context) had 0.2-5 mm mean and
-  up to 0.27 m maximum error on closed furniture, 4-10 % sign errors on armchairs, sofas and
-  beds, 1 m errors on open meshes (its vote of the nearest samples' normals is fooled by the
+  up to 0.27 m maximum error on closed furniture, 5-10 % sign errors on armchairs, sofas and
+  beds, 1-2.4 m errors on open and non-manifold meshes (its vote of the nearest samples' normals is fooled by the
   faces hidden where parts overlap: no sign error on one box, 7 % on two overlapping), and took
-  24 s for one 128^3 grid; "scan" needs EGL or OSMesa (it runs here on Mesa's EGL) and took
-  16 s for a 64^3 grid.
+  15 s for one 128^3 grid; "scan" needs EGL or OSMesa (it runs here on Mesa's EGL) and took
+  11 s for a 64^3 grid.
 Trilinear sampling of the default 128^3 grid adds 0.1-0.35 mm mean error (under 1 % of the
 node spacing) and at most about half a node spacing, except where the winding number's 1/2
 level crosses free space (the mouths of open parts): the field jumps there and interpolation

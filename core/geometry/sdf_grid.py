@@ -28,7 +28,7 @@ from core.errors import InputError
 FORMAT_VERSION = 1
 
 
-@dataclass
+@dataclass(eq=False)  # arrays have no single truth value: compare fields explicitly
 class SDFGrid:
     values: np.ndarray      # (R, R, R) float32, metres, negative inside
     gradients: np.ndarray   # (R, R, R, 3) float32, unit vectors
