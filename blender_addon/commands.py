@@ -45,6 +45,7 @@ def build_parser() -> argparse.ArgumentParser:
     run.add_argument("--render", choices=("PNG", "MOVIE"), help="render with the scene camera")
     run.add_argument("--render-out", help="image file (PNG) or movie file / frame prefix (MOVIE)")
     run.add_argument("--engine", choices=("WORKBENCH", "CYCLES"), default="WORKBENCH")
+    run.add_argument("--frame", type=int, help="PNG: the frame to render (default: the current frame)")
     run.add_argument("--samples", type=int, default=16, help="Cycles samples (CPU)")
     run.add_argument("--runtime", help="the core runtime's Python (default: as in the preferences)")
     run.add_argument("--timeout", type=float, default=1800.0, help="seconds before a job is cancelled")
@@ -100,7 +101,7 @@ def run_directions(context, args) -> None:
         bpy.ops.wm.save_as_mainfile(filepath=str(out), copy=True)
         _log(f"saved {out}")
     if args.render:
-        render(scene, args.render, args.render_out, args.engine, args.samples)
+        render(scene, args.render, args.render_out, args.engine, args.samples, args.frame)
 
 
 def _generate(context, job_dir, python, directions, timeout) -> None:
@@ -132,7 +133,7 @@ def _bake_motion(context, path: Path, python: str, timeout: float) -> None:
     _log(f"baked {path.name} as action '{action.name}'")
 
 
-def render(scene, kind: str, output: str, engine: str, samples: int = 16) -> None:
+def render(scene, kind: str, output: str, engine: str, samples: int = 16, frame: int | None = None) -> None:
     if scene.camera is None:
         raise InputError(f"scene '{scene.name}' has no camera: add one and make it the scene camera to render")
     if not output:
@@ -149,6 +150,8 @@ def render(scene, kind: str, output: str, engine: str, samples: int = 16) -> Non
             image.media_type = "IMAGE"
         image.file_format = "PNG"
         render_settings.filepath = output
+        if frame is not None:
+            scene.frame_set(frame)
         bpy.ops.render.render(write_still=True)
     else:
         if hasattr(image, "media_type"):

@@ -377,7 +377,19 @@ def main(argv: list[str] | None = None) -> int:
     build.add_argument("--mocap", default=None, help="mocap folder (default: core.paths.mocap_dir())")
     build.add_argument("--out", default=None, help="corpus file (default: <cache>/corpus/corpus-v1.npz)")
     build.add_argument("--limit", type=int, default=None, help="only the first N clips of each group")
+    export = sub.add_parser("export", help="write one corpus clip as an AMASS-style SMPL-X .npz (for Blender)")
+    export.add_argument("clip", help="clip name, e.g. dataset-2_walk_normal_001 (add --mirrored for its mirror)")
+    export.add_argument("--out", required=True, help="the .npz to write")
+    export.add_argument("--mirrored", action="store_true", help="the left-right mirrored copy")
+    export.add_argument("--corpus", default=None, help="corpus file (default: built or loaded from the cache)")
+    export.add_argument("--start", type=float, nargs=2, metavar=("X", "Y"),
+                        help="move the clip so its first frame stands here (metres)")
+    export.add_argument("--heading", type=float, default=90.0,
+                        help="with --start: direction of the first frame, degrees counter-clockwise from +x")
+    export.add_argument("--seconds", type=float, default=None, help="keep only the first SECONDS")
     args = parser.parse_args(argv)
+    if args.command == "export":
+        return _export_clip(args)
     try:
         corpus = build_corpus(args.mocap, args.limit)
         out = corpus.save(args.out or default_path())
@@ -392,6 +404,40 @@ def main(argv: list[str] | None = None) -> int:
           f"{corpus.info['clips_dropped']} dropped, {corpus.info['build_seconds']} s")
     for d in corpus.dropped:
         print(f"  dropped {d['name']}: {d['reason']}")
+    return 0
+
+
+def clip_motion(clip: Clip):
+    """A corpus clip as a core.body Motion (what AMASS-style files and the Blender bake read)."""
+    from core.body.motion_io import Motion
+    return Motion(trans=np.asarray(clip.trans, np.float64), root_orient=np.asarray(clip.root_orient, np.float64),
+                  pose_body=np.asarray(clip.pose_body, np.float64), betas=np.asarray(clip.betas, np.float64),
+                  fps=float(clip.fps), extras={"source_clip": np.array(clip.name), "license": np.array(clip.license)})
+
+
+def _export_clip(args) -> int:
+    from core.body.motion_io import save_motion
+    try:
+        corpus = Corpus.load(args.corpus) if args.corpus else load_or_build_corpus()
+        matches = [c for c in corpus.clips if c.name == args.clip and c.mirrored == args.mirrored]
+        if not matches:
+            close = sorted({c.name for c in corpus.clips if args.clip.split("_")[0] in c.name})[:5]
+            raise InputError(f"the corpus has no clip named '{args.clip}'"
+                             f"{' (mirrored)' if args.mirrored else ''}; similar names: {', '.join(close) or 'none'}")
+        motion = clip_motion(matches[0])
+        if args.seconds is not None:
+            if args.seconds <= 0:
+                raise InputError(f"--seconds must be positive, got {args.seconds}")
+            motion = motion.slice(0, int(round(args.seconds * motion.fps)) + 1)
+        if args.start is not None:
+            from core.body.model import BodyModel
+            from core.body.placement import place_motion
+            motion = place_motion(BodyModel.load(), motion, args.start, np.radians(args.heading))
+        out = save_motion(motion, args.out)
+    except DimosError as error:
+        print(f"error: {error}", file=sys.stderr)
+        return 2
+    print(f"{out}: {motion.num_frames} frames at {motion.fps:g} fps ({matches[0].license})")
     return 0
 
 
