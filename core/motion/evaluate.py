@@ -42,7 +42,7 @@ def parse_args(argv=None):
     p.add_argument("--seconds", type=float, default=60.0)
     p.add_argument("--seeds-per-label", type=int, default=6)
     p.add_argument("--seed", type=int, default=0)
-    p.add_argument("--threads", type=int, default=2)
+    p.add_argument("--threads", type=int, default=1)
     p.add_argument("--name", default=None, help="section name (default: weights file stem)")
     p.add_argument("--no-docs", action="store_true", help="only print and write the JSON")
     return p.parse_args(argv)
@@ -136,7 +136,8 @@ def explosion(joints: np.ndarray) -> bool:
 
 
 def real_reference(clips, label: int) -> dict:
-    segs = label_segments(clips, label, WINDOW)
+    # transitions (sit_down, stand_up) last well under a second: take every run of 10+ frames
+    segs = label_segments(clips, label, 10)
     if not segs:
         return {}
     pelvis_z = np.concatenate([np.asarray(c.joints)[s:e, 0, 2] for c, s, e in segs])

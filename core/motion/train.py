@@ -49,7 +49,9 @@ def parse_args(argv=None):
     p.add_argument("--z-dim", type=int, default=32)
     p.add_argument("--kl-weight", type=float, default=LossWeights.kl,
                    help="weight of KL per latent dimension; too small and samples from the prior glide")
-    p.add_argument("--threads", type=int, default=2)
+    p.add_argument("--threads", type=int, default=1,
+                   help="torch threads; on a busy CPU more threads spin against each other (measured here: "
+                        "1 thread ran over 10 times faster than 2 on a loaded 2-core machine)")
     p.add_argument("--checkpoint-minutes", type=float, default=3.0)
     p.add_argument("--resume", action="store_true")
     p.add_argument("--max-minutes", type=float, default=85.0,
