@@ -52,7 +52,7 @@ make_env() {
     case "$f" in *.txt|*.lock) args+=(-r "$f") ;; esac
   done
   "$dir/bin/python" -m pip install --quiet "${args[@]}"
-  if [ ${#extra[@]} -gt 0 ]; then "$dir/bin/python" -m pip install --quiet "${extra[@]}"; fi
+  if [ ${#extra[@]} -gt 0 ]; then "$dir/bin/python" -m pip install --quiet "${extra[@]}" > "$dir/pip-extra.log" 2>&1 || { cat "$dir/pip-extra.log" >&2; exit 1; }; fi
   echo "$stamp" > "$dir/.stamp"
 }
 
