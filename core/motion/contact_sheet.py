@@ -63,9 +63,9 @@ def _real_example(clips, label: int, length: int):
     return np.asarray(clip.joints)[s:min(e, s + length)], clip.name
 
 
-def write_contact_sheets(model, rollouts: dict, clips, out_dir: Path) -> list[str]:
-    """rollouts: label -> (joints (N, T, 22, 3), seeds). Writes motion_locomotion.png and
-    motion_interaction.png in out_dir; returns their file names."""
+def write_contact_sheets(model, rollouts: dict, clips, out_dir: Path, name: str = "motion_primitive") -> list[str]:
+    """rollouts: label -> (joints (N, T, 22, 3), seeds). Writes <name>_locomotion.png and
+    <name>_interaction.png in out_dir; returns their file names."""
     import matplotlib
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
@@ -78,18 +78,18 @@ def write_contact_sheets(model, rollouts: dict, clips, out_dir: Path) -> list[st
             continue
         fig = plt.figure(figsize=(10, 1.3 * 2 * len(names)))
         grid = fig.add_gridspec(2 * len(names), 2, width_ratios=[5, 1])
-        for i, name in enumerate(names):
-            real = _real_example(clips, model.labels.index(name), length)
+        for i, label in enumerate(names):
+            real = _real_example(clips, model.labels.index(label), length)
             ax, top = fig.add_subplot(grid[2 * i, 0]), fig.add_subplot(grid[2 * i, 1])
             if real is not None:
-                _draw_row(ax, top, real[0], f"{name}: real ({real[1]})", "tab:blue")
-            gen = rollouts[name][0][0]
+                _draw_row(ax, top, real[0], f"{label}: real ({real[1]})", "tab:blue")
+            gen = rollouts[label][0][0]
             ax, top = fig.add_subplot(grid[2 * i + 1, 0]), fig.add_subplot(grid[2 * i + 1, 1])
-            _draw_row(ax, top, gen[:length], f"{name}: generated (poses every 0.5 s; top view: 60 s pelvis path)",
+            _draw_row(ax, top, gen[:length], f"{label}: generated (poses every 0.5 s; top view: 60 s pelvis path)",
                       "tab:red")
             top.plot(*_canonical(gen)[:, 0, :2].T, color="tab:red", lw=0.5, alpha=0.6)
         fig.tight_layout()
-        path = out_dir / f"motion_{family}.png"
+        path = out_dir / f"{name}_{family}.png"
         fig.savefig(path, dpi=80)
         plt.close(fig)
         written.append(path.name)

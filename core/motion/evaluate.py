@@ -195,7 +195,7 @@ def to_native(value):
 # ----------------------------------------------------------------------------- main
 
 def evaluate(model: MotionPrimitiveModel, corpus, seconds: float, seeds_per_label: int, seed: int,
-             images_dir: Path | None = None) -> dict:
+             images_dir: Path | None = None, sheet_name: str = "motion_primitive") -> dict:
     from tqdm import tqdm
     rng = np.random.default_rng(seed)
     generator = torch.Generator().manual_seed(seed)
@@ -244,7 +244,7 @@ def evaluate(model: MotionPrimitiveModel, corpus, seconds: float, seeds_per_labe
     results["eval_seconds"] = time.monotonic() - t0
     if images_dir is not None:
         from core.motion.contact_sheet import write_contact_sheets
-        results["images"] = write_contact_sheets(model, rollouts, val + train, images_dir)
+        results["images"] = write_contact_sheets(model, rollouts, val + train, images_dir, sheet_name)
     return to_native(results)
 
 
@@ -373,7 +373,7 @@ def main(argv=None) -> int:
     corpus = load_or_build_corpus()
     name = args.name or args.weights.stem
     images = None if args.no_docs else DOCS / "images"
-    results = evaluate(model, corpus, args.seconds, args.seeds_per_label, args.seed, images)
+    results = evaluate(model, corpus, args.seconds, args.seeds_per_label, args.seed, images, name)
     args.weights.with_suffix(".eval.json").write_text(json.dumps(results, indent=1))
     report = markdown_report(results)
     print(report)

@@ -87,7 +87,7 @@ def write_card(weights: Path) -> Path:
              f"- Data: {meta.get('n_clips')} training clips from {', '.join(meta.get('sources', []))}, "
              f"{meta.get('n_frames')} frames with time-warped copies."]
     if not meta.get("complete", True):
-        lines.append(f"- **Stopped by the time limit at iteration {meta.get('iterations')} of "
+        lines.append(f"- **Stopped (time limit or interruption) at iteration {meta.get('iterations')} of "
                      f"{meta.get('planned_iterations')}**; `--resume` with the same command continues from the checkpoint.")
     lines += [""] + _metrics_section(ev) + ["",
               "## Limits", "",

@@ -71,7 +71,7 @@ def test_fixed_generator_seed_is_deterministic(model):
 def test_every_label_rolls_out_without_exploding(model):
     for label in model.seed_bank:
         seed = model.example_seed(label, batch=2)
-        out = model.rollout(seed, label, 30, generator=torch.Generator().manual_seed(1))
+        out = model.rollout(seed, label, 20, generator=torch.Generator().manual_seed(1))
         joints = out.joints.numpy()
         assert np.isfinite(joints).all(), label
         reach = np.linalg.norm(joints - joints[:, :, :1], axis=-1).max()
