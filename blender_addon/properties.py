@@ -7,6 +7,9 @@ from bpy.props import (BoolProperty, CollectionProperty, EnumProperty, FloatProp
 
 from ..core.jobs.directions import NUM_BETAS, STYLES
 
+STYLE_ITEMS = [("any", "Any", "Let the motion model choose the style")] + [
+    (s, s.replace("-", " ").capitalize(), f"Move in the '{s}' style of the mocap") for s in STYLES if s != "any"]
+
 STEP_KINDS = [
     ("walk", "Walk to", "Walk through goal points clicked on the floor", "FORWARD", 0),
     ("sit", "Sit on", "Sit on the picked object", "EVENT_S", 1),
@@ -67,8 +70,8 @@ class DIMOS_PG_character(bpy.types.PropertyGroup):
     betas: FloatVectorProperty(name="Betas", size=NUM_BETAS, min=-5.0, max=5.0, default=[0.0] * NUM_BETAS)
     gender: EnumProperty(name="Body", items=[("neutral", "Neutral", ""), ("female", "Female", ""),
                                              ("male", "Male", "")], default="neutral")
-    style: EnumProperty(name="Style", items=[(s, s.capitalize(), f"Move in a {s} way") for s in STYLES],
-                        default="neutral")
+    style: EnumProperty(name="Style", items=STYLE_ITEMS, default="any",
+                        description="Motion style of the mocap the model learned (Bandai styles)")
     start_location: FloatVectorProperty(name="Start", size=3, subtype="TRANSLATION")
     start_heading: FloatProperty(name="Heading", subtype="ANGLE",
                                  description="Facing direction, counterclockwise from world +X")

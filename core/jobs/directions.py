@@ -16,12 +16,12 @@ from pathlib import Path
 from typing import Any, Optional, Union
 
 from ..errors import InputError
+from ..mocap.vocabulary import REQUESTABLE_STYLES as STYLES  # the motion model's styles
 
 FORMAT = "dimos-directions"
 VERSION = 1
 
 STEP_KINDS = ("walk", "sit", "lie", "stand_up", "wait")
-STYLES = ("neutral", "relaxed", "brisk", "tired")
 GENDERS = ("neutral", "female", "male")
 NUM_BETAS = 10
 MAX_TAKES = 32
@@ -39,7 +39,7 @@ class Character:
     """
     betas: list[float] = field(default_factory=lambda: [0.0] * NUM_BETAS)
     gender: str = "neutral"
-    style: str = "neutral"
+    style: str = "any"
     start: tuple[float, float] = (0.0, 0.0)
     heading: float = 0.0
 
@@ -152,7 +152,7 @@ def _character(v: "_Validator", data: Any) -> Character:
                + (f" of length {len(betas)}" if isinstance(betas, list) else ""))
     betas = [v.number(f"character.betas[{i}]", b, -10.0, 10.0) for i, b in enumerate(betas)]
     gender = v.choice("character.gender", data.get("gender", "neutral"), GENDERS)
-    style = v.choice("character.style", data.get("style", "neutral"), STYLES)
+    style = v.choice("character.style", data.get("style", "any"), STYLES)
     start = v.point("character.start", data.get("start", [0.0, 0.0]), 2)
     heading = v.number("character.heading", data.get("heading", 0.0), -100.0, 100.0)
     return Character(betas=betas, gender=gender, style=style, start=tuple(start), heading=heading)

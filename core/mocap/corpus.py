@@ -34,6 +34,7 @@ from core.mocap.labels import (MOTION_LABELS, interaction_labels, locomotion_lab
                                mirror_labels)
 from core.mocap.retarget import bone_errors, rest_floor_heights, retarget
 from core.mocap.source import load_source_motion
+from core.mocap.vocabulary import STYLES
 
 __all__ = ["MOTION_LABELS", "STYLES", "Clip", "Corpus", "build_corpus", "load_or_build_corpus", "default_path"]
 
@@ -43,9 +44,6 @@ SEED = 20230601
 VAL_FRACTION = 0.1
 
 # Bandai styles, dataset-1's then dataset-2's new ones, as the datasets name them; "none" for CMU.
-STYLES = ("normal", "happy", "sad", "angry", "proud", "not-confident", "masculinity", "feminine", "childish",
-          "old", "tired", "active", "musical", "giant", "chimpira", "elderly", "exhausted", "masculine",
-          "youthful", "none")
 
 # Bandai content labels that are motions of the corpus, and what they are.
 BANDAI_CONTENT = {"walk": "walk", "walk-back": "walk_back", "walk-left": "side_step", "walk-right": "side_step",

@@ -10,8 +10,7 @@ from __future__ import annotations
 import numpy as np
 from scipy.ndimage import uniform_filter1d
 
-MOTION_LABELS = ("idle", "walk", "turn_left", "turn_right", "side_step", "walk_back", "sit_down", "seated",
-                 "stand_up", "lie_down", "lying", "get_up")
+from .vocabulary import MOTION_LABELS  # shared with the directions file
 LABEL_INDEX = {name: i for i, name in enumerate(MOTION_LABELS)}
 MIRRORED_LABEL = {"turn_left": "turn_right", "turn_right": "turn_left"}
 

@@ -72,7 +72,7 @@ def test_directions_come_from_the_panel_in_order(room, tmp_path):
     bpy.context.view_layer.objects.active = objects["Chair"]
     bpy.ops.dimos.step_add(kind="sit")
     bpy.ops.dimos.step_add(kind="stand_up")
-    d.character.height, d.character.build, d.character.style = "tall", "slim", "brisk"
+    d.character.height, d.character.build, d.character.style = "tall", "slim", "elderly"
     d.character.start_location = (-1.5, 0.5, 0.0)
     d.takes, d.seed = 3, 7
     path = scene_export.export_job_inputs(bpy.context, tmp_path)
@@ -81,7 +81,7 @@ def test_directions_come_from_the_panel_in_order(room, tmp_path):
     assert [s["kind"] for s in data["steps"]] == ["walk", "sit", "stand_up"]
     assert data["steps"][0]["points"] == [pytest.approx([1.0, -1.0, 0.0])]
     assert data["steps"][1]["object"] == "Chair"
-    assert data["character"]["betas"][:2] == [1.0, -1.0] and data["character"]["style"] == "brisk"
+    assert data["character"]["betas"][:2] == [1.0, -1.0] and data["character"]["style"] == "elderly"
     assert data["character"]["start"] == pytest.approx([-1.5, 0.5])
     assert (data["takes"], data["seed"]) == (3, 7)
     directions = addon_module("core.jobs.directions")
