@@ -39,9 +39,18 @@ def machine_description() -> str:
             f"{torch_version}, {date.today().isoformat()}")
 
 
+def _script_name() -> str:
+    """The running script as the README would write it: relative to the repository."""
+    script = Path(sys.argv[0]).resolve()
+    try:
+        return script.relative_to(DOC.parent.parent).as_posix()
+    except ValueError:
+        return script.name
+
+
 def write_section(name: str, title: str, body_markdown: str, command: str | None = None) -> None:
     """Replace (or append) the section `name` of docs/BENCHMARKS.md."""
-    command = command or "python " + " ".join([Path(sys.argv[0]).as_posix()] + sys.argv[1:])
+    command = command or "python " + " ".join([_script_name()] + sys.argv[1:])
     section = (f"<!-- BEGIN {name} -->\n## {title}\n\n"
                f"Machine: {machine_description()}  \nCommand: `{command}`\n\n"
                f"{body_markdown.strip()}\n<!-- END {name} -->")
