@@ -1,6 +1,6 @@
 """Speed of the motion-primitive model on CPU: primitives per second for batches of 1 and 256.
 
-    python benchmarks/bench_motion.py [--weights models/motion_primitive.pt] [--threads 1]
+    python -m benchmarks.bench_motion [--weights models/motion_primitive.pt] [--threads 1]
 
 One primitive is 10 frames at 30 fps (1/3 s of motion); "× real time" is how many seconds of
 motion one second of compute makes, for one character (batch 1) or all characters (batch 256).
