@@ -206,12 +206,4 @@ class DIMOS_OT_start_from_object(bpy.types.Operator):
 _CLASSES = (DIMOS_OT_step_add, DIMOS_OT_step_set_target, DIMOS_OT_step_remove, DIMOS_OT_step_move,
             DIMOS_OT_goal_remove, DIMOS_OT_start_from_cursor, DIMOS_OT_start_from_object)
 
-
-def register():
-    for cls in _CLASSES:
-        bpy.utils.register_class(cls)
-
-
-def unregister():
-    for cls in reversed(_CLASSES):
-        bpy.utils.unregister_class(cls)
+register, unregister = bpy.utils.register_classes_factory(_CLASSES)

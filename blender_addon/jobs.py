@@ -287,6 +287,12 @@ def latest(kind: str = None) -> Optional[Job]:
     return None
 
 
+def is_running(kind: str) -> bool:
+    """Whether the latest job of this kind is still running (operators refuse to start another)."""
+    job = latest(kind)
+    return job is not None and job.running
+
+
 def _timer():
     global _timer_registered
     if poll():

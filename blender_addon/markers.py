@@ -5,14 +5,19 @@ import bpy
 from .addon_paths import MARKER_COLLECTION, ROLE_KEY
 
 
-def marker_collection(scene) -> bpy.types.Collection:
-    coll = bpy.data.collections.get(MARKER_COLLECTION)
+def role_collection(scene, name: str, role: str) -> bpy.types.Collection:
+    """The add-on's own collection `name` (made with ROLE_KEY `role` if missing), linked to the scene."""
+    coll = bpy.data.collections.get(name)
     if coll is None:
-        coll = bpy.data.collections.new(MARKER_COLLECTION)
-        coll[ROLE_KEY] = "markers"
+        coll = bpy.data.collections.new(name)
+        coll[ROLE_KEY] = role
     if coll.name not in scene.collection.children:
         scene.collection.children.link(coll)
     return coll
+
+
+def marker_collection(scene) -> bpy.types.Collection:
+    return role_collection(scene, MARKER_COLLECTION, "markers")
 
 
 def add_marker(scene, location, step_index: int, goal_index: int) -> bpy.types.Object:

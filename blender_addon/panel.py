@@ -130,12 +130,4 @@ class DIMOS_PT_takes(_Panel, bpy.types.Panel):
 
 _CLASSES = (DIMOS_UL_steps, DIMOS_PT_character, DIMOS_PT_steps, DIMOS_PT_jobs, DIMOS_PT_takes)
 
-
-def register():
-    for cls in _CLASSES:
-        bpy.utils.register_class(cls)
-
-
-def unregister():
-    for cls in reversed(_CLASSES):
-        bpy.utils.unregister_class(cls)
+register, unregister = bpy.utils.register_classes_factory(_CLASSES)

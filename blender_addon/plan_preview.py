@@ -10,6 +10,7 @@ from bpy.props import IntProperty
 from ..core.errors import DimosError, InputError
 from . import jobs
 from .addon_paths import PREVIEW_COLLECTION, ROLE_KEY
+from .markers import role_collection
 from .preferences import runtime_python
 from .scene_export import export_job_inputs
 
@@ -28,16 +29,6 @@ def clear_plan(scene) -> None:
         bpy.data.collections.remove(coll)
     for step in scene.dimos.steps:
         step.problem, step.has_nearest, step.problem_goal = "", False, -1
-
-
-def _preview_collection(scene):
-    coll = bpy.data.collections.get(PREVIEW_COLLECTION)
-    if coll is None:
-        coll = bpy.data.collections.new(PREVIEW_COLLECTION)
-        coll[ROLE_KEY] = "preview"
-    if coll.name not in scene.collection.children:
-        scene.collection.children.link(coll)
-    return coll
 
 
 def show_plan(scene, plan: dict) -> bpy.types.Object:
@@ -61,7 +52,7 @@ def show_plan(scene, plan: dict) -> bpy.types.Object:
     obj = bpy.data.objects.new(PLAN_OBJECT, curve)
     obj[ROLE_KEY] = "preview"
     obj.hide_select = True
-    _preview_collection(scene).objects.link(obj)
+    role_collection(scene, PREVIEW_COLLECTION, "preview").objects.link(obj)
     steps = scene.dimos.steps
     for problem in plan.get("problems", []):
         index = problem.get("step")
@@ -114,8 +105,7 @@ class DIMOS_OT_plan(bpy.types.Operator):
     bl_label = "Plan"
 
     def execute(self, context):
-        running = jobs.latest("plan")
-        if running is not None and running.running:
+        if jobs.is_running("plan"):
             self.report({"WARNING"}, "a plan is being computed already")
             return {"CANCELLED"}
         try:
@@ -185,12 +175,4 @@ class DIMOS_OT_generate(bpy.types.Operator):
 
 _CLASSES = (DIMOS_OT_plan, DIMOS_OT_plan_clear, DIMOS_OT_goal_snap, DIMOS_OT_generate)
 
-
-def register():
-    for cls in _CLASSES:
-        bpy.utils.register_class(cls)
-
-
-def unregister():
-    for cls in reversed(_CLASSES):
-        bpy.utils.unregister_class(cls)
+register, unregister = bpy.utils.register_classes_factory(_CLASSES)

@@ -30,8 +30,7 @@ class DIMOS_OT_runtime_setup(bpy.types.Operator):
     bl_label = "Set up runtime"
 
     def execute(self, context):
-        running = jobs.latest("setup")
-        if running is not None and running.running:
+        if jobs.is_running("setup"):
             self.report({"WARNING"}, "the runtime is being set up already")
             return {"CANCELLED"}
         try:
@@ -61,12 +60,4 @@ class DIMOS_OT_runtime_setup(bpy.types.Operator):
 
 _CLASSES = (DIMOS_OT_runtime_check, DIMOS_OT_runtime_setup)
 
-
-def register():
-    for cls in _CLASSES:
-        bpy.utils.register_class(cls)
-
-
-def unregister():
-    for cls in reversed(_CLASSES):
-        bpy.utils.unregister_class(cls)
+register, unregister = bpy.utils.register_classes_factory(_CLASSES)

@@ -36,7 +36,8 @@ import numpy as np
 
 from core.body import rotations as rot
 from core.body import skeleton
-from core.errors import InputError, ModelFileError
+from core.body.model_npz import key_error, read_model_npz
+from core.errors import InputError
 
 FORMAT_VERSION = 1
 UPRIGHT_FACING_Y = np.array([[-1.0, 0.0, 0.0], [0.0, 0.0, 1.0], [0.0, 1.0, 0.0]])
@@ -125,20 +126,11 @@ _REQUIRED = ("joint_names", "parents", "rest_joints", "vertices", "faces", "skin
 def load_body_asset(path) -> BodyAsset:
     """Read and check a body asset; ModelFileError names the file and the bad key."""
     path = Path(path)
-    if not path.is_file():
-        raise ModelFileError(f"body asset not found: {path}")
-    try:
-        with np.load(path, allow_pickle=False) as archive:
-            data = {k: archive[k] for k in archive.files}
-    except Exception as err:
-        raise ModelFileError(f"body asset {path} cannot be read as .npz: {err}") from None
+    data = read_model_npz(path, "body asset", _REQUIRED)
 
     def fail(key, why):
-        raise ModelFileError(f"body asset {path}: key '{key}' {why}")
+        raise key_error("body asset", path, key, why)
 
-    for key in _REQUIRED:
-        if key not in data:
-            fail(key, "is missing")
     version = int(data.get("format_version", 1))
     if version > FORMAT_VERSION:
         fail("format_version", f"is {version}; this version reads up to {FORMAT_VERSION}")

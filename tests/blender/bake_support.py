@@ -1,6 +1,7 @@
 """Shared by the bake tests: the core runtime's half of a test (bake_core_side.py: body assets,
 a real retargeted corpus clip, the expected joint positions from core.body FK), computed once
-per test run, and a reset of what the bake adds to a .blend."""
+per test run, a reset of what the bake adds to a .blend, and the fixtures `bake` and `data`
+(a test module imports them to use them)."""
 import atexit
 import json
 import shutil
@@ -11,6 +12,8 @@ from pathlib import Path
 import bpy
 import numpy as np
 import pytest
+
+from conftest import addon_module
 
 REPO_ROOT = Path(__file__).resolve().parents[2]
 CORE_PYTHON = REPO_ROOT / ".venv" / "bin" / "python"
@@ -96,3 +99,17 @@ def clear_bake_data() -> None:
     scene.render.fps, scene.render.fps_base = 30, 1.0
     scene.frame_start, scene.frame_end = 1, 250
     scene.frame_set(1)
+
+
+@pytest.fixture
+def bake(addon):
+    """The add-on's bake package, with what a bake adds to the .blend removed before and after."""
+    clear_bake_data()
+    yield addon_module("blender_addon.bake")
+    clear_bake_data()
+
+
+@pytest.fixture
+def data(mocap_dir):
+    """The core runtime's files for the bake tests (core_data)."""
+    return core_data(mocap_dir)

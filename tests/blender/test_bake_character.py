@@ -6,23 +6,11 @@ import bpy
 import numpy as np
 import pytest
 
-from bake_support import (armature_joints, clear_bake_data, core_data, expected_joints)
+from bake_support import armature_joints, bake, clear_bake_data, data, expected_joints  # bake, data: fixtures
 from conftest import addon_module
 
 TOLERANCE_M = 1e-3
 START_FRAME = 12
-
-
-@pytest.fixture
-def bake(addon):
-    clear_bake_data()
-    yield addon_module("blender_addon.bake")
-    clear_bake_data()
-
-
-@pytest.fixture
-def data(mocap_dir):
-    return core_data(mocap_dir)
 
 
 def _baked_character(bake, data, name="Walker"):

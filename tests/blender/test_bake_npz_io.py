@@ -5,23 +5,11 @@ import bpy
 import numpy as np
 import pytest
 
-from bake_support import clear_bake_data, core_data
+from bake_support import bake, data  # fixtures
 from conftest import addon_module
 
 ANGLE_TOLERANCE_RAD = 1e-4
 TRANS_TOLERANCE_M = 1e-5
-
-
-@pytest.fixture
-def bake(addon):
-    clear_bake_data()
-    yield addon_module("blender_addon.bake")
-    clear_bake_data()
-
-
-@pytest.fixture
-def data(mocap_dir):
-    return core_data(mocap_dir)
 
 
 def _rotation_gap(a, b) -> float:

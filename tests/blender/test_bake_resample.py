@@ -6,19 +6,12 @@ import bpy
 import numpy as np
 import pytest
 
-from bake_support import (CLIP_FPS, armature_joints, clear_bake_data, core_data, expected_joints,
+from bake_support import (CLIP_FPS, armature_joints, bake, core_data, expected_joints,  # bake: a fixture
                           frame_count)
 from conftest import addon_module
 
 TOLERANCE_M = 1e-3
 START_FRAME = 7
-
-
-@pytest.fixture
-def bake(addon):
-    clear_bake_data()
-    yield addon_module("blender_addon.bake")
-    clear_bake_data()
 
 
 @pytest.mark.parametrize("scene_fps", [24, 60])

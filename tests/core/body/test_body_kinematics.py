@@ -10,15 +10,9 @@ import torch
 from core.body import forward_kinematics as fk
 from core.body import rotations as rot
 from core.body import skeleton
-from core.body.model import BodyModel
 
 torch.set_num_threads(1)
 RNG = np.random.default_rng(3)
-
-
-@pytest.fixture(scope="module")
-def body():
-    return BodyModel.load()
 
 
 def mannequin_name(name):

@@ -5,15 +5,9 @@ import torch
 
 from core.body import forward_kinematics as fk
 from core.body import markers as mk
-from core.body.model import BodyModel
 
 torch.set_num_threads(1)
 RNG = np.random.default_rng(9)
-
-
-@pytest.fixture(scope="module")
-def body():
-    return BodyModel.load()
 
 
 def test_marker_layout_is_symmetric_and_covers_the_body(body):

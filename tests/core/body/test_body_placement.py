@@ -3,14 +3,8 @@ import numpy as np
 import pytest
 
 from core.body.forward_kinematics import forward_kinematics, upright_root_orient
-from core.body.model import BodyModel
 from core.body.motion_io import Motion
 from core.body.placement import place_motion
-
-
-@pytest.fixture(scope="module")
-def body():
-    return BodyModel.load()
 
 
 def _walk_like_motion(frames=20):
