@@ -21,6 +21,9 @@ from tqdm import tqdm
 
 from benchmarks.report import markdown_table, write_section
 from core.geometry import compute_sdf_grid, signed_distance
+from core.geometry import sdf_backends
+from core.geometry.sdf_backends import EXACT_BAND
+from core.geometry.sdf_grid import SDFGrid, grid_node_positions
 from core.geometry.sdf_reference import reference_distance_and_winding
 from core.scene.furniture import sample_furniture
 
@@ -75,6 +78,24 @@ def errors(values: np.ndarray, reference: np.ndarray) -> list:
     wrong = (values < 0) != (reference < 0)
     return [f"{1000 * error.mean():.2f}", f"{1000 * error.max():.1f}", f"{100 * wrong.mean():.2f}",
             f"{100 * wrong[np.abs(reference) > 0.01].mean():.2f}"]
+
+
+def subdivided(mesh: trimesh.Trimesh, faces: int) -> trimesh.Trimesh:
+    """Midpoint-subdivided until it has at least `faces` triangles: same shape, high poly, like
+    modelled or scanned furniture (closed, flat faces split into many small triangles)."""
+    while len(mesh.faces) < faces:
+        vertices, triangles = trimesh.remesh.subdivide(mesh.vertices, mesh.faces)
+        mesh = trimesh.Trimesh(vertices, triangles, process=False)
+    return mesh
+
+
+def per_node_grid(mesh: trimesh.Trimesh, resolution: int, margin: float = 0.5) -> SDFGrid:
+    """The grid as it was built before the fast path: signed_distance at every node."""
+    box_min, box_max = mesh.vertices.min(axis=0) - margin, mesh.vertices.max(axis=0) + margin
+    nodes = grid_node_positions(box_min, box_max, resolution).reshape(-1, 3)
+    values, gradients = signed_distance(mesh, nodes)
+    r = resolution
+    return SDFGrid(values.reshape(r, r, r), gradients.reshape(r, r, r, 3), box_min, box_max)
 
 
 def timed(function, *args, **kwargs):
@@ -163,6 +184,30 @@ def main() -> None:
     except Exception as error:  # report, do not hide, that scanning is unavailable here
         time_rows.append([chair_name, len(chair.faces), "mesh_to_sdf scan", 64, f"unavailable: {error}"[:120], ""])
 
+    # ---- the default (fast) grid against the per-node computation it replaced, same run
+    speed_rows, speedups = [], {}
+    sofa = sample_furniture("sofa", np.random.default_rng(12)).mesh
+    high_poly = {"sofa, subdivided": subdivided(sofa, 20_000), "sofa, subdivided more": subdivided(sofa, 90_000),
+                 "icosphere": sizes.get("icosphere, 20480 faces", sizes[max(sizes)])}
+    high_poly["armchair (solid)"] = furniture[next(n for n in furniture if n.startswith("armchair"))]
+    for name, mesh in tqdm(high_poly.items(), desc="fast vs per-node grids"):
+        old, old_seconds, old_cpu = timed(per_node_grid, mesh, resolution)
+        sdf_backends.LAST_GRID_TIMINGS.clear()
+        new, new_seconds, new_cpu = timed(compute_sdf_grid, mesh, resolution=resolution, name=name, progress=False)
+        steps = dict(sdf_backends.LAST_GRID_TIMINGS)
+        split = "per-node path (below 2000 faces)" if not steps else ", ".join(
+            f"{step} {seconds:.2f}" for step, seconds in steps.items() if isinstance(seconds, float))
+        diagonal = float(np.linalg.norm(new.spacing))
+        band = old.values <= EXACT_BAND + diagonal
+        slack = (new.values - old.values)[~band]
+        clipped = np.abs(np.clip(new.values, -EXACT_BAND, EXACT_BAND) - np.clip(old.values, -EXACT_BAND, EXACT_BAND))
+        speedups[name] = (len(mesh.faces), old_seconds, new_seconds)
+        speed_rows.append([name, len(mesh.faces), f"{old_seconds:.2f}", f"{new_seconds:.2f}",
+                           f"{old_seconds / new_seconds:.2f}", f"{old_cpu / new_cpu:.2f}", f"{100 * band.mean():.0f}",
+                           f"{np.abs(new.values - old.values)[band].max():.1e}",
+                           f"{np.abs(new.gradients - old.gradients)[band].max():.1e}",
+                           f"{1000 * slack.max():.2f}" if slack.size else "-", f"{clipped.max():.1e}", split])
+
     # ---- sampling throughput: bodies x 67 markers
     grid = compute_sdf_grid(furniture[chair_name], resolution=resolution, name=chair_name, progress=False)
     rng = np.random.default_rng(2)
@@ -191,6 +236,8 @@ def main() -> None:
                                      for n in furniture]))
     fast_cheaper = sum(cpu_seconds[(n, variants[1][0])] < cpu_seconds[(n, variants[2][0])] for n in large)
     slowest = max(furniture_grid_seconds)
+    speed_text = "; ".join(f"{name} ({faces} faces) {new:.1f} s, was {old:.1f} s" for name, (faces, old, new)
+                           in speedups.items())
     choice = f"""
 ### Choice of default: igl, sign "auto"
 - Accuracy: on every mesh with consistently oriented faces (closed, open, holed, non-manifold)
@@ -203,7 +250,8 @@ def main() -> None:
   orientation before computing a field.
 - Time: a {resolution}^3 igl grid of each generated piece of furniture took at most
   {slowest:.1f} s wall ({"within" if slowest <= 5 else "over"} the 5 s target); mesh_to_sdf
-  "sample" took {m2s_grid_seconds:.0f} s for the chair; "scan" needs EGL or OSMesa.
+  "sample" took {m2s_grid_seconds:.0f} s for the chair; "scan" needs EGL or OSMesa. High-poly
+  meshes, default grid against the per-node computation it replaced (same run): {speed_text}.
 - "auto" means the exact winding number up to 500 triangles and libigl's fast (Barnes-Hut)
   winding number above (on the furniture the fast one used {furniture_ratio:.2f} times the CPU of
   the exact one, on average; it used less on {fast_cheaper} of the {len(large)} spheres of
@@ -230,6 +278,20 @@ times are inflated; CPU time (all threads of this process) is the steadier measu
 
 ### Grid time per backend and mesh size (floor included)
 {markdown_table(["mesh", "faces", "backend", "grid", "wall (s)", "CPU (s)"], time_rows)}
+
+### Default grid against the per-node computation it replaced ({resolution}^3, floor included, same run)
+Before, every node was one libigl query (distance and, inside the mesh's box, winding-number
+sign). Now an exact coarse sub-grid (every 4th node) bounds every node's distance: nodes whose
+lower bound exceeds the 0.5 m band plus one cell diagonal (all outside the mesh's box) take
+the nearest of their coarse corners' closest surface points, an upper bound; all other nodes
+get the same libigl query as before, without the sign; on closed, consistently oriented
+surfaces the sign comes from one exact winding number per connected region of nodes farther
+than a node spacing from the surface, and libigl's winding number only for the nodes nearer.
+Meshes under 2000 triangles keep the per-node path (there it is as fast). "band" is the share
+of nodes within 0.5 m plus a diagonal; the differences are new minus old, in float32 as stored.
+{markdown_table(["mesh", "faces", "per-node wall (s)", "default wall (s)", "wall ratio", "CPU ratio", "band (% of nodes)",
+                 "max value diff in band (m)", "max gradient diff in band", "max over-estimate beyond band (mm)",
+                 "max diff clipped at 0.5 m (m)", "default: seconds per step"], speed_rows)}
 
 ### Sampling throughput (value + gradient, clip 0.5 m, normalised gradients, CPU)
 {markdown_table(["points", "input", "torch threads", "ms per call", "million points/s"], sample_rows)}

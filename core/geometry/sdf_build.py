@@ -6,9 +6,15 @@ measured against a brute-force exact reference on generated furniture and on ope
 non-manifold and partly flipped meshes, 4000 points each:
 - igl agrees with the reference to float rounding (0.0 mm mean and max, no sign errors) on
   every mesh whose faces are consistently oriented, open and non-manifold ones included; a
-  128^3 grid of procedural furniture (40-200 faces) took 1.1-2.8 s wall (1.1-2.2 s CPU) on
-  two shared cores, inside the 5 s target; spheres of 1,280-20,480 faces took 6-14 s (done
-  once: grids are cached);
+  128^3 grid of procedural furniture (40-200 faces) took 1.0-2.0 s wall on two shared cores,
+  inside the 5 s target. From 2000 faces on the grid takes the fast path of
+  core.geometry.sdf_backends ("Grids": exact coarse sub-grid, an upper bound for nodes
+  beyond the 0.5 m band, sign by connected components on closed surfaces), with the same
+  numbers as one query per node wherever the distance is within 0.5 m plus a cell diagonal
+  (measured difference 0, value and gradient) and at most 4 mm over beyond it. In one run:
+  a sofa subdivided to 24,576 faces 2.3 s (per node: 2.6 s), to 98,304 faces 3.7 s (4.8 s);
+  an icosphere of 20,480 faces 10.7 s (20.6 s), still over the target: next to a smooth,
+  finely tessellated surface each exact libigl query costs 10-20 us (grids are cached);
 - mesh_to_sdf's "sample" method (the one that needs no OpenGL context) had 0.2-5 mm mean and
   up to 0.27 m maximum error on closed furniture, 5-10 % sign errors on armchairs, sofas and
   beds, 1-2.4 m errors on open and non-manifold meshes (its vote of the nearest samples' normals is fooled by the
@@ -38,8 +44,8 @@ import trimesh
 
 from core.errors import InputError
 from core.geometry.mesh_checks import mesh_arrays
-from core.geometry.sdf_backends import BACKENDS, signed_distance
-from core.geometry.sdf_grid import FORMAT_VERSION, SDFGrid, grid_node_positions
+from core.geometry.sdf_backends import BACKENDS, GRID_ALGORITHM, signed_distance_grid
+from core.geometry.sdf_grid import FORMAT_VERSION, SDFGrid
 from core.paths import cache_dir
 
 DEFAULT_BACKEND = "igl"
@@ -71,17 +77,17 @@ def compute_sdf_grid(mesh: trimesh.Trimesh, resolution: int = DEFAULT_RESOLUTION
     """Signed distance and gradient of `mesh` (world frame, Z up, floor at z = 0) on a
     resolution^3 grid over its bounding box grown by `margin` on every side.
 
-    `backend_options` go to core.geometry.sdf_backends.signed_distance (e.g. sign= for igl,
-    surface_point_method= or sample_point_count= for mesh_to_sdf).
+    `backend_options` go to core.geometry.sdf_backends.signed_distance_grid (e.g. sign= or
+    exact_band= for igl, surface_point_method= or sample_point_count= for mesh_to_sdf).
     """
     name = _object_name(mesh, name)
     _check_parameters(name, resolution, margin, backend)
     vertices, _ = mesh_arrays(mesh, name)
     box_min = vertices.min(axis=0) - margin
     box_max = vertices.max(axis=0) + margin
-    nodes = grid_node_positions(box_min, box_max, int(resolution)).reshape(-1, 3)
-    values, gradients = signed_distance(mesh, nodes, backend=backend, include_floor=include_floor, name=name,
-                                        progress=progress, **backend_options)
+    values, gradients = signed_distance_grid(mesh, box_min, box_max, int(resolution), backend=backend,
+                                             include_floor=include_floor, name=name, progress=progress,
+                                             **backend_options)
     r = int(resolution)
     return SDFGrid(values=values.reshape(r, r, r), gradients=gradients.reshape(r, r, r, 3),
                    box_min=box_min, box_max=box_max, include_floor=include_floor, backend=backend, name=name)
@@ -92,7 +98,7 @@ def sdf_cache_key(mesh: trimesh.Trimesh, name: str, **parameters) -> str:
     digest = hashlib.sha256()
     digest.update(vertices.tobytes())
     digest.update(faces.tobytes())
-    digest.update(json.dumps({"format": FORMAT_VERSION, **parameters}, sort_keys=True, default=str).encode())
+    digest.update(json.dumps({"format": FORMAT_VERSION, "algorithm": GRID_ALGORITHM, **parameters}, sort_keys=True, default=str).encode())
     return digest.hexdigest()[:20]
 
 
