@@ -11,7 +11,7 @@ non-manifold and partly flipped meshes, 4000 points each:
   core.geometry.sdf_backends ("Grids": exact coarse sub-grid, an upper bound for nodes
   beyond the 0.5 m band, sign by connected components on closed surfaces), with the same
   numbers as one query per node wherever the distance is within 0.5 m plus a cell diagonal
-  (measured difference 0, value and gradient) and at most 4 mm over beyond it. In one run:
+  (measured difference 0, value and gradient) and at most 4.1 mm over beyond it. In one run:
   a sofa subdivided to 24,576 faces 2.3 s (per node: 2.6 s), to 98,304 faces 3.7 s (4.8 s);
   an icosphere of 20,480 faces 10.7 s (20.6 s), still over the target: next to a smooth,
   finely tessellated surface each exact libigl query costs 10-20 us (grids are cached);
