@@ -12,6 +12,20 @@ FOOT_JOINTS = (7, 8, 10, 11)  # left/right ankle, left/right foot (SMPL-X order)
 # A foot joint counts as planted in the real data when it moves slower than this and is low.
 CONTACT_SPEED = 0.25  # m/s
 CONTACT_HEIGHT = 0.15  # m
+# Height of each foot joint above the floor when the foot is planted (median over still foot
+# joints of the training corpus: ankles ~8 cm, toes ~2 cm), and the scale over which a joint
+# counts less and less as "on the floor" when it is higher than that.
+FOOT_PLANTED_HEIGHT = (0.08, 0.08, 0.02, 0.02)
+PLANTED_SIGMA = 0.05  # m
+# ... and the speed scale over which a moving foot joint counts less and less as planted: the
+# skate loss is about feet that are (nearly) still on the floor, not about the swing.
+PLANTED_SPEED_SIGMA = 0.3  # m/s
+FLOOR_TOLERANCE = 0.02  # m a foot joint may sink below its planted height before the floor loss acts
+LOWEST_FOOT_TOLERANCE = 0.02  # m
+# The DIMOS contact score treats the slowest foot joint as free below this speed (m/s), and the
+# lowest foot joint as free within this distance of the floor (m).
+CONTACT_SPEED_FREE = 0.075
+CONTACT_HEIGHT_FREE = 0.05
 
 
 @dataclass
@@ -22,6 +36,11 @@ class LossWeights:
     foot_skate: float = 30.0  # foot motion on frames where the real foot is planted, m/frame
     floor: float = 10.0      # foot joints below the floor, metres
     kl: float = 0.005        # per latent dimension, mean
+    # physical terms on the model's own motion (seed frames + new frames, no target needed)
+    self_skate: float = 0.0   # horizontal foot speed weighted by closeness to the floor, m/frame
+    contact: float = 0.0      # slowest foot joint faster than 7.5 cm/s (m/s) + lowest one off the floor (m)
+    planted_floor: float = 0.0  # foot joints below their planted height, metres
+    lowest_foot: float = 0.0  # lowest foot joint more than 2 cm from its planted height (up or down), metres
 
 
 def primitive_losses(pred: BodyFrames, target: BodyFrames, normaliser: Normaliser, mu: torch.Tensor,
@@ -45,3 +64,61 @@ def primitive_losses(pred: BodyFrames, target: BodyFrames, normaliser: Normalise
              + weights.foot_skate * skate + weights.floor * floor + weights.kl * kl_scale * kl)
     return {"total": total, "features": feature, "joint_m": joint, "velocity": velocity,
             "foot_skate": skate, "floor": floor, "kl": kl}
+
+
+def _smooth_norm(x: torch.Tensor) -> torch.Tensor:
+    """Vector norm over the last axis with a finite gradient at zero (a planted foot)."""
+    return (x.pow(2).sum(-1) + 1e-12).sqrt()
+
+
+def foot_skate_loss(joints: torch.Tensor, sigma: float = PLANTED_SIGMA,
+                    speed_sigma: float = PLANTED_SPEED_SIGMA) -> torch.Tensor:
+    """joints (B, T, 22, 3) canonical or world, Z up, floor at 0 -> mean horizontal speed of the
+    foot joints (m/frame), each frame pair weighted by exp(-h / sigma) exp(-v / speed_sigma): h the
+    joint's height above its planted height (lower of the two frames, >= 0), v its speed (m/s).
+    The weight is not differentiated: the loss slows feet that are on the floor instead of
+    teaching them to hover or to swing faster."""
+    feet = joints[:, :, list(FOOT_JOINTS)]
+    speed = _smooth_norm(feet[:, 1:, :, :2] - feet[:, :-1, :, :2])
+    planted = joints.new_tensor(FOOT_PLANTED_HEIGHT)
+    h = (torch.minimum(feet[:, 1:, :, 2], feet[:, :-1, :, 2]) - planted).clamp_min(0.0)
+    weight = (torch.exp(-h / sigma) * torch.exp(-speed * FPS / speed_sigma)).detach()
+    return (weight * speed).mean()
+
+
+def contact_loss(joints: torch.Tensor) -> torch.Tensor:
+    """joints (B, T, 22, 3) -> mean over frame pairs of how much faster than 7.5 cm/s the slowest
+    foot joint moves (m/s) plus how much farther than 5 cm from the floor the lowest one is (m):
+    the exponent of the DIMOS contact score. In walking, standing, sitting and lying (all the
+    corpus has) some foot is always still on the floor."""
+    feet = joints[:, :, list(FOOT_JOINTS)]
+    slowest = _smooth_norm(feet[:, 1:] - feet[:, :-1]).min(dim=-1).values * FPS
+    lowest = feet[:, 1:, :, 2].min(dim=-1).values
+    return (torch.relu(slowest - CONTACT_SPEED_FREE) + torch.relu(lowest.abs() - CONTACT_HEIGHT_FREE)).mean()
+
+
+def planted_floor_loss(joints: torch.Tensor, tolerance: float = FLOOR_TOLERANCE) -> torch.Tensor:
+    """joints (B, T, 22, 3) -> mean depth (m) of foot joints below their planted height minus
+    `tolerance` (a foot through the floor, or an ankle pressed into it)."""
+    feet = joints[:, :, list(FOOT_JOINTS), 2]
+    limit = joints.new_tensor(FOOT_PLANTED_HEIGHT) - tolerance
+    return torch.relu(limit - feet).mean()
+
+
+def lowest_foot_loss(joints: torch.Tensor, tolerance: float = LOWEST_FOOT_TOLERANCE) -> torch.Tensor:
+    """joints (B, T, 22, 3) -> mean over frames of how far (m, beyond `tolerance`, up or down) the
+    lowest foot joint is from its planted height. Unlike the floor terms, which only push feet up,
+    this also pulls a hovering body down: without it, rollouts from prior samples (which have no
+    target) drift upwards a millimetre per primitive and float after a minute."""
+    feet = joints[:, :, list(FOOT_JOINTS), 2] - joints.new_tensor(FOOT_PLANTED_HEIGHT)
+    return torch.relu(feet.min(dim=-1).values.abs() - tolerance).mean()
+
+
+def physical_losses(joints: torch.Tensor, weights: LossWeights) -> dict[str, torch.Tensor]:
+    """The target-free terms on a motion (B, T, 22, 3): the model's own seed frames followed by the
+    frames it generated, so the seam between primitives is part of what is measured."""
+    skate, contact, floor = foot_skate_loss(joints), contact_loss(joints), planted_floor_loss(joints)
+    lowest = lowest_foot_loss(joints)
+    total = (weights.self_skate * skate + weights.contact * contact + weights.planted_floor * floor
+             + weights.lowest_foot * lowest)
+    return {"total": total, "self_skate": skate, "contact": contact, "planted_floor": floor, "lowest_foot": lowest}

@@ -16,6 +16,9 @@ from core.motion.generator import MotionPrimitiveModel
 
 CMU_ACK = ("The data used in this project was obtained from mocap.cs.cmu.edu. "
            "The database was created with funding from NSF EIA-0196217.")
+# the issue's targets for walking rollouts
+CONTACT_TARGET = 0.97
+SLIDING_TARGET = 1.5
 BANDAI = ("Bandai Namco Research Motion Dataset (© 2022 Bandai Namco Research Inc., "
           "CC BY-NC 4.0, arXiv:2306.08861)")
 
@@ -54,11 +57,37 @@ def _metrics_section(ev: dict) -> list[str]:
                      f"{e['contact_score']:.3f} / {e.get('real_contact_score', float('nan')):.3f} | "
                      f"{e['foot_sliding_cm']:.2f} / {e.get('real_foot_sliding_cm', float('nan')):.2f} | "
                      f"{e['diversity_cm']:.1f} / {e['real_spread_cm']:.1f} |")
+    walk = ev["rollouts"].get("walk", {})
+    if "contact_score" in walk:
+        ok_contact = walk["contact_score"] >= CONTACT_TARGET
+        ratio = walk.get("sliding_ratio", float("nan"))
+        ok_slide = ratio <= SLIDING_TARGET
+        lines += ["", f"- Targets on walking: contact score {walk['contact_score']:.3f} (target >= {CONTACT_TARGET}: "
+                      f"{'met' if ok_contact else '**not met**'}); foot sliding {ratio:.2f}x the real clips "
+                      f"(target <= {SLIDING_TARGET}x: {'met' if ok_slide else '**not met**'}). "
+                      "Measured on the model's own output, no foot-locking post-process."]
     sc = ev.get("style_control", {})
     if "real_val_accuracy" in sc:
         lines += ["", f"- Walking style classifier ({sc['styles']} styles): {sc['real_val_accuracy']:.3f} on real "
                       f"validation walks, {sc['generated_accuracy']:.3f} on generated walks."]
     lines += ["", "Full table and definitions: docs/MOTION.md and docs/BENCHMARKS.md."]
+    return lines
+
+
+def _stages_section(meta: dict) -> list[str]:
+    """Weights fine-tuned from earlier weights (--init) list each training run in order."""
+    stages = meta.get("stages") or []
+    lines = []
+    for i, st in enumerate(stages, 1):
+        extra = ""
+        if st.get("loss_weights"):
+            w = st["loss_weights"]
+            extra = (f"; loss weights: foot skate {w.get('foot_skate')}, own-foot skate {w.get('self_skate')}, "
+                     f"contact {w.get('contact')}, planted floor {w.get('planted_floor')}, "
+                     f"lowest foot {w.get('lowest_foot')}; "
+                     f"prior-z share {st.get('prior_share')}")
+        lines.append(f"  - Stage {i}: `{st.get('command')}` (seed {st.get('seed')}, {st.get('iterations')} "
+                     f"iterations, {st.get('training_minutes')} min{extra})")
     return lines
 
 
@@ -81,9 +110,10 @@ def write_card(weights: Path) -> Path:
              "- Representation: canonical frame of the last seed frame; pelvis position, root and body joint "
              "rotations in 6D, joint positions; joints returned are forward kinematics of the returned parameters.",
              ""] + _licence_section(list(meta.get("sources", []))) + ["", "## Training", "",
-             f"- Command: `{meta.get('training_command', '?')}`",
+             f"- {'Commands, run in order' if meta.get('stages') else 'Command'}: `{meta.get('training_command', '?')}`"
+             ] + _stages_section(meta) + [
              f"- Seed {meta.get('seed')}, {meta.get('iterations')} iterations, {meta.get('threads')} CPU threads, "
-             f"**{meta.get('training_minutes')} minutes** of training (measured; data preparation not included).",
+             f"**{meta.get('training_minutes')} minutes** of training in all (measured; data preparation not included).",
              f"- Data: {meta.get('n_clips')} training clips from {', '.join(meta.get('sources', []))}, "
              f"{meta.get('n_frames')} frames with time-warped copies."]
     if not meta.get("complete", True):

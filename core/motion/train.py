@@ -3,11 +3,19 @@
     python -m core.motion.train --out models/motion_primitive.pt            # everything
     python -m core.motion.train --out models/motion_primitive.pt --resume   # after an interruption
     python -m core.motion.train --out models/motion_primitive_cmu.pt --sources cmu
+    python -m core.motion.train --out new.pt --init models/motion_primitive.pt --single-iters 0 \
+        --rollout-iters 3000 --prior-share 0.5 --contact-weight 1 ...   # fine-tune shipped weights
 
 Two stages: single primitives from real seeds, then rollout fine-tuning where the model is fed
 its own output for several primitives in a row (real seed only for the first), so that errors
 it makes in long rollouts are ones it has learned to recover from. A checkpoint is written every
 few minutes (and on Ctrl-C); --resume continues from it with the same random state.
+
+Besides reconstruction, the losses include physical terms on the model's own motion (seed frames
+plus generated frames, core.motion.losses.physical_losses): feet near the floor should not slide,
+some foot should be still, feet should not sink below their planted height. With --prior-share,
+that share of each batch decodes z drawn from the prior instead of the posterior, as rollouts do
+at run time; those rows get only the physical terms (they have no target to reconstruct).
 """
 from __future__ import annotations
 
@@ -27,7 +35,7 @@ from core.errors import InputError
 from core.motion.canonical import heading_frame
 from core.motion.features import BodyFrames, Normaliser, frames_to_features
 from core.motion.generator import MotionPrimitiveModel
-from core.motion.losses import LossWeights, primitive_losses
+from core.motion.losses import LossWeights, physical_losses, primitive_losses
 from core.motion.model import ModelConfig
 from core.motion.primitive import MotionPrimitiveNet
 from core.motion.windows import WindowSet, balanced_weights, build_window_set
@@ -54,6 +62,20 @@ def parse_args(argv=None):
                         "1 thread ran over 10 times faster than 2 on a loaded 2-core machine)")
     p.add_argument("--checkpoint-minutes", type=float, default=3.0)
     p.add_argument("--resume", action="store_true")
+    p.add_argument("--init", type=Path, default=None,
+                   help="start from these weights (a .pt written by this script) with a fresh optimiser and schedule")
+    p.add_argument("--prior-share", type=float, default=0.0,
+                   help="share of each batch decoded from z ~ N(0, I) (physical losses only)")
+    p.add_argument("--foot-skate-weight", type=float, default=LossWeights.foot_skate,
+                   help="foot motion where the real foot is planted (m/frame)")
+    p.add_argument("--self-skate-weight", type=float, default=LossWeights.self_skate,
+                   help="own foot speed weighted by closeness to the floor (m/frame)")
+    p.add_argument("--contact-weight", type=float, default=LossWeights.contact,
+                   help="slowest own foot joint above 7.5 cm/s (m/s)")
+    p.add_argument("--planted-floor-weight", type=float, default=LossWeights.planted_floor,
+                   help="own foot joints below their planted height (m)")
+    p.add_argument("--lowest-foot-weight", type=float, default=LossWeights.lowest_foot,
+                   help="own lowest foot joint away from its planted height, up or down (m)")
     p.add_argument("--max-minutes", type=float, default=85.0,
                    help="stop (checkpoint + weights marked incomplete) after this much training time")
     p.add_argument("--no-time-warp", action="store_true")
@@ -160,6 +182,13 @@ def plot_losses(history: list[dict], path: Path, title: str) -> None:
     plt.close(fig)
 
 
+def rows(frames: BodyFrames, keep: torch.Tensor) -> BodyFrames:
+    """The batch rows of `frames` where `keep` (B,) is true."""
+    if bool(keep.all()):
+        return frames
+    return BodyFrames(frames.pelvis[keep], frames.root[keep], frames.pose[keep], frames.joints[keep])
+
+
 class Trainer:
     def __init__(self, args, data: WindowSet, labels: tuple[str, ...], styles: tuple[str, ...]):
         self.args = args
@@ -180,7 +209,12 @@ class Trainer:
         # every command that trained these weights (a resumed run may change the schedule)
         self.commands: list[str] = []
         self.elapsed = 0.0
-        self.weights = LossWeights(kl=args.kl_weight)
+        self.init_meta: dict = {}
+        self.weights = LossWeights(kl=args.kl_weight, foot_skate=args.foot_skate_weight,
+                                   self_skate=args.self_skate_weight, contact=args.contact_weight,
+                                   planted_floor=args.planted_floor_weight, lowest_foot=args.lowest_foot_weight)
+        self.physical = any((self.weights.self_skate, self.weights.contact, self.weights.planted_floor,
+                             self.weights.lowest_foot))
         lengths = {1: c.n_frames, 2: c.n_seed + args.rollout_primitives * c.n_future}
         self.starts = {s: data.valid_starts(n) for s, n in lengths.items()}
         self.sample_weights = {s: balanced_weights(data, st, c.n_seed + c.n_future // 2, c.n_labels)
@@ -188,11 +222,22 @@ class Trainer:
         self.lengths = lengths
 
     # -------------------------------------------------------------- state
+    def init_from(self, path: Path) -> None:
+        """Weights (and normaliser) of a trained model; optimiser, schedule and history start fresh,
+        and the earlier training is kept in the commands and the time of the new weights."""
+        source = MotionPrimitiveModel.load(path)
+        if source.net.config != self.config:
+            raise InputError(f"--init {path}: model configuration differs from this run's")
+        self.net.load_state_dict(source.net.state_dict())
+        self.init_meta = dict(source.meta)
+        earlier = source.meta.get("training_command")
+        self.commands = [earlier] if earlier else []
+
     def state(self) -> dict:
         return {"net": self.net.state_dict(), "optimizer": self.optimizer.state_dict(), "iteration": self.iteration,
                 "history": self.history, "elapsed": self.elapsed, "generator": self.generator.get_state(),
                 "torch_rng": torch.get_rng_state(), "config": self.config.to_dict(), "args": vars(self.args),
-                "commands": self.commands}
+                "commands": self.commands, "init_meta": self.init_meta}
 
     def load_state(self, state: dict) -> None:
         self.net.load_state_dict(state["net"])
@@ -201,6 +246,7 @@ class Trainer:
         self.generator.set_state(state["generator"])
         torch.set_rng_state(state["torch_rng"])
         self.commands = list(state.get("commands", []))
+        self.init_meta = dict(state.get("init_meta", {}))
 
     def save_checkpoint(self) -> None:
         path = checkpoint_path(self.args.out)
@@ -239,15 +285,27 @@ class Trainer:
         kl_scale = min(1.0, self.iteration / max(1.0, 0.2 * self.args.single_iters))
         current = frames.slice(slice(0, c.n_seed))
         totals: dict[str, torch.Tensor] = {}
+        # rows decoded from the prior for the whole rollout, as at run time (none by default)
+        prior = torch.rand(len(betas), generator=self.generator) < self.args.prior_share
+        post = ~prior
         for k in range(n_primitives):
             window = frames.slice(slice(k * c.n_future, k * c.n_future + c.n_frames))
             target = canonical_windows(window, c.n_seed)
             labels = self.primitive_labels(frame_labels, k)
             mu, logvar = self.net.encode_canonical(target, labels, styles)
             z = mu + torch.randn(mu.shape, generator=self.generator) * (0.5 * logvar).exp()
+            if prior.any():
+                z = torch.where(prior[:, None], torch.randn(mu.shape, generator=self.generator), z)
             result = self.net.step(current, betas, z, labels, styles)
-            terms = primitive_losses(result.decoded_canonical, target, self.net.normaliser, mu, logvar,
-                                     self.weights, kl_scale)
+            terms = primitive_losses(rows(result.decoded_canonical, post), rows(target, post), self.net.normaliser,
+                                     mu, logvar, self.weights, kl_scale)
+            if self.physical:
+                # the motion as a rollout sees it: the seed frames it was given, then the new frames
+                seed_c = current.to_canonical(result.rotation, result.origin)
+                motion = torch.cat([seed_c.joints, result.decoded_canonical.joints[:, c.n_seed:]], dim=1)
+                physics = physical_losses(motion, self.weights)
+                terms["total"] = terms["total"] + physics.pop("total")
+                terms.update(physics)
             for name, value in terms.items():
                 totals[name] = totals.get(name, 0.0) + value / n_primitives
             # the next primitive starts from the model's own last frames: this is what teaches it
@@ -317,16 +375,29 @@ def main(argv=None) -> int:
             raise InputError(f"--resume: no checkpoint at {ckpt}")
         trainer.load_state(torch.load(ckpt, map_location="cpu", weights_only=False))
         print(f"resumed at iteration {trainer.iteration} ({trainer.elapsed / 60:.1f} min trained)")
+    elif args.init is not None:
+        trainer.init_from(args.init)
+        print(f"starting from {args.init} ({trainer.init_meta.get('training_minutes', '?')} min trained)")
     trainer.commands.append("python -m core.motion.train " + " ".join(argv if argv is not None else sys.argv[1:]))
     trainer.run()
     complete = trainer.iteration >= trainer.total_iters
     plot_losses(trainer.history, loss_curve_path(args.out), args.out.name)
     sources = sorted({c.source for c in clips})
+    earlier_minutes = float(trainer.init_meta.get("training_minutes", 0.0))
     meta = {"training_command": " && ".join(trainer.commands),
             "seed": args.seed, "sources": sources, "n_clips": len(clips), "n_frames": int(len(data.pelvis)),
-            "iterations": trainer.iteration, "training_minutes": round(trainer.elapsed / 60, 1),
+            "iterations": trainer.iteration + int(trainer.init_meta.get("iterations", 0)),
+            "training_minutes": round(earlier_minutes + trainer.elapsed / 60, 1),
             "threads": args.threads, "complete": complete, "planned_iterations": trainer.total_iters,
             "final_losses": {k: v for k, v in trainer.history[-1].items()}}
+    if trainer.init_meta:
+        meta["stages"] = [{"command": trainer.init_meta.get("training_command"),
+                           "iterations": trainer.init_meta.get("iterations"),
+                           "training_minutes": earlier_minutes, "seed": trainer.init_meta.get("seed")},
+                          {"command": trainer.commands[-1], "iterations": trainer.iteration,
+                           "training_minutes": round(trainer.elapsed / 60, 1), "seed": args.seed,
+                           "loss_weights": vars(trainer.weights) if hasattr(trainer.weights, "__dict__") else None,
+                           "prior_share": args.prior_share}]
     bank = build_seed_bank(clips, labels, trainer.config.n_seed, 16, args.seed)
     model = MotionPrimitiveModel(trainer.net, labels, styles, meta, bank)
     model.save(args.out)
