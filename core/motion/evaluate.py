@@ -45,6 +45,10 @@ def parse_args(argv=None):
     p.add_argument("--threads", type=int, default=1)
     p.add_argument("--name", default=None, help="section name (default: weights file stem)")
     p.add_argument("--no-docs", action="store_true", help="only print and write the JSON")
+    p.add_argument("--labels", default=None,
+                   help="comma-separated motion types to roll out (quick checks; implies --no-docs, "
+                        "label accuracy then covers only these)")
+    p.add_argument("--out-json", type=Path, default=None, help="where to write the JSON (default: next to the weights)")
     return p.parse_args(argv)
 
 
@@ -195,7 +199,8 @@ def to_native(value):
 # ----------------------------------------------------------------------------- main
 
 def evaluate(model: MotionPrimitiveModel, corpus, seconds: float, seeds_per_label: int, seed: int,
-             images_dir: Path | None = None, sheet_name: str = "motion_primitive") -> dict:
+             images_dir: Path | None = None, sheet_name: str = "motion_primitive",
+             only_labels: tuple[str, ...] | None = None) -> dict:
     from tqdm import tqdm
     rng = np.random.default_rng(seed)
     generator = torch.Generator().manual_seed(seed)
@@ -206,6 +211,8 @@ def evaluate(model: MotionPrimitiveModel, corpus, seconds: float, seeds_per_labe
     n_primitives = int(np.ceil(seconds * FPS / model.n_future))
     per_label, rollouts = {}, {}
     for li, name in enumerate(tqdm(model.labels, desc="rollouts")):
+        if only_labels is not None and name not in only_labels:
+            continue
         frames, where = pick_seeds(model, val, train, li, seeds_per_label, rng)
         if not frames:
             per_label[name] = {"seeds": "none in the corpus"}
@@ -372,9 +379,17 @@ def main(argv=None) -> int:
     model = MotionPrimitiveModel.load(args.weights)
     corpus = load_or_build_corpus()
     name = args.name or args.weights.stem
+    only = None
+    if args.labels:
+        only = tuple(x.strip() for x in args.labels.split(",") if x.strip())
+        unknown = [x for x in only if x not in model.labels]
+        if unknown:
+            from core.errors import InputError
+            raise InputError(f"--labels: {', '.join(unknown)} not among {', '.join(model.labels)}")
+        args.no_docs = True
     images = None if args.no_docs else DOCS / "images"
-    results = evaluate(model, corpus, args.seconds, args.seeds_per_label, args.seed, images, name)
-    args.weights.with_suffix(".eval.json").write_text(json.dumps(results, indent=1))
+    results = evaluate(model, corpus, args.seconds, args.seeds_per_label, args.seed, images, name, only)
+    (args.out_json or args.weights.with_suffix(".eval.json")).write_text(json.dumps(results, indent=1))
     report = markdown_report(results)
     print(report)
     if not args.no_docs:

@@ -26,6 +26,9 @@ LOWEST_FOOT_TOLERANCE = 0.02  # m
 # lowest foot joint as free within this distance of the floor (m).
 CONTACT_SPEED_FREE = 0.075
 CONTACT_HEIGHT_FREE = 0.05
+# core.metrics.motion_quality.detect_foot_contacts: within 5 cm of the planted height, under 0.3 m/s.
+METRIC_CONTACT_HEIGHT = 0.05
+METRIC_CONTACT_SPEED = 0.3
 
 
 @dataclass
@@ -41,6 +44,7 @@ class LossWeights:
     contact: float = 0.0      # slowest foot joint faster than 7.5 cm/s (m/s) + lowest one off the floor (m)
     planted_floor: float = 0.0  # foot joints below their planted height, metres
     lowest_foot: float = 0.0  # lowest foot joint more than 2 cm from its planted height (up or down), metres
+    contact_skate: float = 0.0  # horizontal foot step on frame pairs the sliding metric counts as contact, m/frame
 
 
 def primitive_losses(pred: BodyFrames, target: BodyFrames, normaliser: Normaliser, mu: torch.Tensor,
@@ -86,6 +90,24 @@ def foot_skate_loss(joints: torch.Tensor, sigma: float = PLANTED_SIGMA,
     return (weight * speed).mean()
 
 
+def contact_skate_loss(joints: torch.Tensor, height: float = METRIC_CONTACT_HEIGHT,
+                       speed: float = METRIC_CONTACT_SPEED) -> torch.Tensor:
+    """joints (B, T, 22, 3) -> mean horizontal step (m/frame) of the foot joints over the frame
+    pairs that core.metrics' foot sliding counts as contact: both frames within `height` of the
+    joint's planted height and slower than `speed` (m/s). Unlike foot_skate_loss, the mean is
+    over contact pairs only (not diluted by swing frames) and the mask is the metric's hard one;
+    the mask is not differentiated, so the only way down is a stiller planted foot."""
+    feet = joints[:, :, list(FOOT_JOINTS)]
+    step = _smooth_norm(feet[:, 1:, :, :2] - feet[:, :-1, :, :2])
+    with torch.no_grad():
+        near = (feet[..., 2] - joints.new_tensor(FOOT_PLANTED_HEIGHT)) < height
+        v = (feet[:, 1:] - feet[:, :-1]).norm(dim=-1) * FPS
+        slow = torch.cat([v[:, :1], torch.maximum(v[:, 1:], v[:, :-1]), v[:, -1:]], dim=1) < speed
+        contact = near & slow
+        mask = (contact[:, 1:] & contact[:, :-1]).float()
+    return (mask * step).sum() / mask.sum().clamp_min(1.0)
+
+
 def contact_loss(joints: torch.Tensor) -> torch.Tensor:
     """joints (B, T, 22, 3) -> mean over frame pairs of how much faster than 7.5 cm/s the slowest
     foot joint moves (m/s) plus how much farther than 5 cm from the floor the lowest one is (m):
@@ -121,4 +143,8 @@ def physical_losses(joints: torch.Tensor, weights: LossWeights) -> dict[str, tor
     lowest = lowest_foot_loss(joints)
     total = (weights.self_skate * skate + weights.contact * contact + weights.planted_floor * floor
              + weights.lowest_foot * lowest)
-    return {"total": total, "self_skate": skate, "contact": contact, "planted_floor": floor, "lowest_foot": lowest}
+    terms = {"self_skate": skate, "contact": contact, "planted_floor": floor, "lowest_foot": lowest}
+    if weights.contact_skate:
+        terms["contact_skate"] = contact_skate_loss(joints)
+        total = total + weights.contact_skate * terms["contact_skate"]
+    return {"total": total, **terms}

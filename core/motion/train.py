@@ -76,6 +76,10 @@ def parse_args(argv=None):
                    help="own foot joints below their planted height (m)")
     p.add_argument("--lowest-foot-weight", type=float, default=LossWeights.lowest_foot,
                    help="own lowest foot joint away from its planted height, up or down (m)")
+    p.add_argument("--contact-skate-weight", type=float, default=LossWeights.contact_skate,
+                   help="own foot step on the pairs the sliding metric counts as contact (m/frame)")
+    p.add_argument("--recon-scale", type=float, default=1.0,
+                   help="multiplies the reconstruction and KL terms of posterior rows (holds labels while fine-tuning)")
     p.add_argument("--max-minutes", type=float, default=85.0,
                    help="stop (checkpoint + weights marked incomplete) after this much training time")
     p.add_argument("--no-time-warp", action="store_true")
@@ -212,9 +216,10 @@ class Trainer:
         self.init_meta: dict = {}
         self.weights = LossWeights(kl=args.kl_weight, foot_skate=args.foot_skate_weight,
                                    self_skate=args.self_skate_weight, contact=args.contact_weight,
-                                   planted_floor=args.planted_floor_weight, lowest_foot=args.lowest_foot_weight)
+                                   planted_floor=args.planted_floor_weight, lowest_foot=args.lowest_foot_weight,
+                                   contact_skate=args.contact_skate_weight)
         self.physical = any((self.weights.self_skate, self.weights.contact, self.weights.planted_floor,
-                             self.weights.lowest_foot))
+                             self.weights.lowest_foot, self.weights.contact_skate))
         lengths = {1: c.n_frames, 2: c.n_seed + args.rollout_primitives * c.n_future}
         self.starts = {s: data.valid_starts(n) for s, n in lengths.items()}
         self.sample_weights = {s: balanced_weights(data, st, c.n_seed + c.n_future // 2, c.n_labels)
@@ -299,6 +304,8 @@ class Trainer:
             result = self.net.step(current, betas, z, labels, styles)
             terms = primitive_losses(rows(result.decoded_canonical, post), rows(target, post), self.net.normaliser,
                                      mu, logvar, self.weights, kl_scale)
+            if self.args.recon_scale != 1.0:
+                terms["total"] = terms["total"] * self.args.recon_scale
             if self.physical:
                 # the motion as a rollout sees it: the seed frames it was given, then the new frames
                 seed_c = current.to_canonical(result.rotation, result.origin)

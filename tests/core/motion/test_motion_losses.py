@@ -98,3 +98,22 @@ def test_training_step_with_prior_rows_and_init(tmp_path):
     for key in ("total", "joint_m", "self_skate", "contact", "planted_floor", "lowest_foot"):
         assert key in record and record[key] == record[key] and abs(record[key]) < 1e3
     assert any(not torch.equal(a, b) for a, b in zip(before, trainer.net.parameters()))
+
+
+def test_contact_skate_counts_only_the_metric_contact_pairs():
+    from core.motion.losses import contact_skate_loss
+    assert contact_skate_loss(feet_motion([0.0] * 4)) < 1e-5
+    # 0.2 cm/frame (6 cm/s) on the floor: the loss is that step, not diluted by swing feet
+    slide = contact_skate_loss(feet_motion([0.002] * 4))
+    assert abs(float(slide) - 0.002) < 1e-4
+    mixed = feet_motion([0.002, 0.05, 0.002, 0.05])  # two feet swing at 1.5 m/s
+    assert abs(float(contact_skate_loss(mixed)) - 0.002) < 1e-4
+    # a foot 10 cm above its planted height is not in contact
+    lifted = feet_motion([0.002] * 4, heights=[h + 0.1 for h in FOOT_PLANTED_HEIGHT])
+    assert contact_skate_loss(lifted) == 0
+    # gradients slow the planted foot down
+    joints = feet_motion([0.002] * 4).requires_grad_(True)
+    contact_skate_loss(joints).backward()
+    assert joints.grad[0, -1, FOOT_JOINTS[0], 0] > 0  # descent pulls the last frame back
+    total = physical_losses(feet_motion([0.002] * 4), LossWeights(contact_skate=100))
+    assert abs(float(total["total"]) - 100 * float(slide)) < 1e-3
