@@ -18,14 +18,15 @@ from core.motion.generator import FPS, MotionPrimitiveModel
 from core.paths import MODELS_DIR
 
 
-def time_rollout(model: MotionPrimitiveModel, batch: int, n_primitives: int, repeats: int = 3) -> float:
+def time_rollout(model: MotionPrimitiveModel, batch: int, n_primitives: int, foot_lock: bool,
+                 repeats: int = 3) -> float:
     seed = model.example_seed("walk", batch)
     generator = torch.Generator().manual_seed(0)
-    model.rollout(seed, "walk", 2, generator=generator)  # warm-up
+    model.rollout(seed, "walk", 2, generator=generator, foot_lock=foot_lock)  # warm-up
     best = float("inf")
     for _ in range(repeats):
         start = time.perf_counter()
-        model.rollout(seed, "walk", n_primitives, generator=generator)
+        model.rollout(seed, "walk", n_primitives, generator=generator, foot_lock=foot_lock)
         best = min(best, time.perf_counter() - start)
     return n_primitives * batch / best
 
@@ -40,15 +41,19 @@ def main(argv=None) -> int:
     model = MotionPrimitiveModel.load(args.weights)
     rows = []
     for batch, n in ((1, 90), (256, 6)):
-        rate = time_rollout(model, batch, n)
-        seconds_of_motion = rate * model.n_future / FPS
-        rows.append([batch, f"{rate:,.0f}", f"{1000 * batch / rate:.2f}", f"{seconds_of_motion:,.0f}×",
-                     f"{seconds_of_motion / batch:,.0f}×"])
-        print(f"batch {batch}: {rate:,.0f} primitives/s, {seconds_of_motion:,.0f}× real time in all, "
-              f"{seconds_of_motion / batch:,.0f}× per character")
+        # Both variants in one run, so their ratio is not at the mercy of a busy machine.
+        raw, locked = (time_rollout(model, batch, n, foot_lock) for foot_lock in (False, True))
+        for name, rate in (("decoder only", raw), ("with foot lock", locked)):
+            seconds_of_motion = rate * model.n_future / FPS
+            rows.append([batch, name, f"{rate:,.0f}", f"{1000 * batch / rate:.2f}", f"{seconds_of_motion:,.0f}×",
+                         f"{seconds_of_motion / batch:,.0f}×"])
+            print(f"batch {batch}, {name}: {rate:,.0f} primitives/s, {seconds_of_motion:,.0f}× real time in all, "
+                  f"{seconds_of_motion / batch:,.0f}× per character")
+        print(f"batch {batch}: foot lock costs {raw / locked:.2f}× the time of the decoder alone")
     body = (f"Weights `{args.weights.name}`, {sum(v.numel() for v in model.net.parameters()) / 1e6:.2f} M parameters, "
             f"{args.threads} torch thread(s); full rollout API (decoder, seam blending, FK, frame changes).\n\n"
-            + markdown_table(["batch", "primitives/s", "ms per step", "× real time (all)", "× real time per character"],
+            + "Foot lock: the default rollout pins planted feet once the motion is decoded (core.motion.foot_lock).\n\n"
+            + markdown_table(["batch", "rollout", "primitives/s", "ms per step", "× real time (all)", "× real time per character"],
                              rows))
     if not args.no_report:
         write_section("motion-speed", "Motion primitives: speed on CPU", body)

@@ -33,22 +33,33 @@ def contact_runs(flags: np.ndarray, min_length: int = 2) -> list[tuple[int, int]
     return [(int(a), int(b)) for a, b in zip(edges[::2], edges[1::2]) if b - a >= min_length]
 
 
-def pin_offsets(track: np.ndarray, flags: np.ndarray, planted: float, ease: int = EASE_FRAMES) -> np.ndarray:
-    """Offsets (T, 3) that move a joint track (T, 3) onto one fixed point per contact run (the
-    run's mean ground position at the planted height), eased to zero over `ease` frames on
-    either side of each run."""
+def pin_offsets(track: np.ndarray, flags: np.ndarray, planted: float, ease: int = EASE_FRAMES,
+                lift_tolerance: float | None = None, anchor_frame: int | None = None) -> np.ndarray:
+    """Offsets (T, 3) that move a joint track (T, 3) onto one fixed ground point per contact run
+    (the run's mean ground position), eased to zero over `ease` frames on either side of each run.
+    A run through `anchor_frame` is pinned where the joint is at that frame instead, so a motion
+    that continues earlier frames stays continuous with them.
+
+    Height: with lift_tolerance None the joint is put at its planted height. Otherwise a joint
+    up to lift_tolerance above it is put on it and one higher is lowered by lift_tolerance, frame
+    by frame: a raised heel over a planted toe stays raised, a hovering foot is set down, and no
+    joint moves more than lift_tolerance vertically."""
     n = track.shape[0]
     offset = np.zeros((n, 3))
     weight = np.zeros(n)
     for start, stop in contact_runs(flags):
-        pin = np.r_[track[start:stop, :2].mean(axis=0), planted]
-        offset[start:stop] = pin - track[start:stop]
+        target = np.empty((stop - start, 3))
+        anchored = anchor_frame is not None and start <= anchor_frame < stop
+        target[:, :2] = track[anchor_frame, :2] if anchored else track[start:stop, :2].mean(axis=0)
+        lift = track[start:stop, 2] - planted
+        target[:, 2] = planted if lift_tolerance is None else planted + np.maximum(lift - lift_tolerance, 0.0)
+        offset[start:stop] = target - track[start:stop]
         weight[start:stop] = 1.0
         for k in range(1, ease + 1):
             w = 1.0 - k / (ease + 1)
             for t, edge in ((start - k, start), (stop - 1 + k, stop - 1)):
                 if 0 <= t < n and w > weight[t]:
-                    offset[t] = w * (pin - track[edge])
+                    offset[t] = w * offset[edge]
                     weight[t] = w
     return offset
 
@@ -92,28 +103,25 @@ def _agree_toe_pins(goals: np.ndarray, contacts: np.ndarray, rest: np.ndarray, s
     goals[toe_only, ankle] = at_length(goals[toe_only, foot], goals[toe_only, ankle])
 
 
-def clean_feet(motion: SmplxMotion, source: SourceMotion, body: BodyModel) -> SmplxMotion:
-    """A copy of `motion` with planted feet pinned and every foot joint above the floor."""
-    betas = motion.betas
-    rest = body.rest_joints(betas)[:22]
-    heights = rest_floor_heights(body, betas)
-    planted = np.array([heights[n] for n in FOOT_JOINTS])
-    trans = motion.trans.copy()
-    joints = motion.joints.copy()
-    contacts = source.contacts
-    # Settle the clip on the floor first: planted joints at their planted heights.
-    if contacts.any():
-        drop = float(np.median((joints[:, FOOT_INDICES, 2] - planted)[contacts]))
-        trans[:, 2] -= drop
-        joints[..., 2] -= drop
+def foot_goals(joints: np.ndarray, contacts: np.ndarray, planted: np.ndarray, rest: np.ndarray,
+               lift_tolerance: float | None = None, anchor_frame: int | None = None) -> np.ndarray:
+    """Where every joint should be (T, 22, 3): a copy of `joints` with each contact run of each
+    foot joint pinned (eased in and out; heights as pin_offsets says), every foot joint at or
+    above its planted height, and toe and ankle goals agreeing with the foot's length."""
     goals = joints.copy()
     for k, joint in enumerate(FOOT_INDICES):
-        goals[:, joint] += pin_offsets(joints[:, joint], contacts[:, k], planted[k])
+        goals[:, joint] += pin_offsets(joints[:, joint], contacts[:, k], planted[k], lift_tolerance=lift_tolerance,
+                                       anchor_frame=anchor_frame)
         goals[:, joint, 2] = np.maximum(goals[:, joint, 2], planted[k])
     for side in ("left", "right"):
         _agree_toe_pins(goals, contacts, rest, side)
-    # Where a pinned ankle is out of the leg's reach, lower the whole body (smoothly) until it
-    # is not: pulling the ankle off its pin would make it slide.
+    return goals
+
+
+def reach_drop(joints: np.ndarray, goals: np.ndarray, contacts: np.ndarray, rest: np.ndarray,
+               limit: float = 0.15) -> np.ndarray:
+    """How far to lower the whole body per frame (T,), smoothly, so that every held ankle goal
+    is within its leg's reach: pulling the ankle off its pin would make it slide."""
     drop = np.zeros(joints.shape[0])
     for side in ("left", "right"):
         hip, knee, ankle = (J[f"{side}_{j}"] for j in ("hip", "knee", "ankle"))
@@ -123,12 +131,16 @@ def clean_feet(motion: SmplxMotion, source: SourceMotion, body: BodyModel) -> Sm
         need = -np.sqrt(reach ** 2 - flat ** 2) - r[:, 2]
         held = contacts[:, FOOT_INDICES.index(ankle)] | contacts[:, FOOT_INDICES.index(J[f"{side}_foot"])]
         drop = np.maximum(drop, np.where(held, need, 0.0))
-    drop = np.clip(drop, 0.0, 0.15)
+    drop = np.clip(drop, 0.0, limit)
     if drop.any():
         drop = uniform_filter1d(maximum_filter1d(drop, size=9, mode="nearest"), size=9, mode="nearest")
-        trans[:, 2] -= drop
-        joints[..., 2] -= drop[:, None]
-        # The feet themselves stay where they were aimed.
+    return drop
+
+
+def solve_legs(joints: np.ndarray, goals: np.ndarray, rest: np.ndarray) -> np.ndarray:
+    """A copy of `joints` with knees, ankles and toes moved so that the ankles and toes reach
+    their goals as far as the legs (two-bone IK in each leg's bend plane) and feet allow."""
+    joints = joints.copy()
     for side in ("left", "right"):
         hip, knee, ankle, foot = (J[f"{side}_{j}"] for j in ("hip", "knee", "ankle", "foot"))
         l1 = float(np.linalg.norm(rest[knee] - rest[hip]))
@@ -138,6 +150,33 @@ def clean_feet(motion: SmplxMotion, source: SourceMotion, body: BodyModel) -> Sm
         toe_dir = goals[:, foot] - new_ankle
         toe_dir /= np.maximum(np.linalg.norm(toe_dir, axis=-1, keepdims=True), 1e-9)
         joints[:, knee], joints[:, ankle], joints[:, foot] = new_knee, new_ankle, new_ankle + l3 * toe_dir
+    return joints
+
+
+def planted_heights(body: BodyModel, betas) -> np.ndarray:
+    """Height (4,) of each foot joint above the sole when planted, FOOT_JOINTS order."""
+    heights = rest_floor_heights(body, betas)
+    return np.array([heights[n] for n in FOOT_JOINTS])
+
+
+def clean_feet(motion: SmplxMotion, source: SourceMotion, body: BodyModel) -> SmplxMotion:
+    """A copy of `motion` with planted feet pinned and every foot joint above the floor."""
+    betas = motion.betas
+    rest = body.rest_joints(betas)[:22]
+    planted = planted_heights(body, betas)
+    trans = motion.trans.copy()
+    joints = motion.joints.copy()
+    contacts = source.contacts
+    # Settle the clip on the floor first: planted joints at their planted heights.
+    if contacts.any():
+        drop = float(np.median((joints[:, FOOT_INDICES, 2] - planted)[contacts]))
+        trans[:, 2] -= drop
+        joints[..., 2] -= drop
+    goals = foot_goals(joints, contacts, planted, rest)
+    drop = reach_drop(joints, goals, contacts, rest)
+    trans[:, 2] -= drop
+    joints[..., 2] -= drop[:, None]   # the feet themselves stay where they were aimed
+    joints = solve_legs(joints, goals, rest)
     root_orient, pose_body = global_to_parameters(analytic_rotations(joints, rest))
     joints = forward_kinematics(body, root_orient, pose_body, trans, betas).positions
     lift = floor_lift(joints, planted)

@@ -157,6 +157,30 @@ def real_reference(clips, label: int) -> dict:
             "foot_sliding_cm": float(np.mean(slides)), "contact": float(np.mean(contacts)), "segments": len(segs)}
 
 
+def rollout_measures(joints: np.ndarray, ref: dict | None, rng) -> dict:
+    """Plausibility of rollouts (B, T, 22, 3) against the real clips of their label (`ref`)."""
+    entry = {"exploded": int(sum(explosion(j) for j in joints)),
+             "nan": int(sum(not np.isfinite(j).all() for j in joints)),
+             "contact_score": float(np.mean([contact_score(j, FPS, JOINT_NAMES) for j in joints])),
+             "foot_sliding_cm": float(np.mean([foot_sliding(j, FPS, JOINT_NAMES) for j in joints]))}
+    if ref:
+        lo, hi = np.percentile(ref["pelvis_z"], [0.5, 99.5])
+        z = joints[:, :, 0, 2]
+        entry["pelvis_z_real_range"] = [float(lo), float(hi)]
+        entry["pelvis_z_generated_range"] = [float(np.percentile(z, 0.5)), float(np.percentile(z, 99.5))]
+        entry["pelvis_z_in_range"] = float(((z >= lo - 0.03) & (z <= hi + 0.03)).mean())
+        entry["real_contact_score"] = ref["contact"]
+        entry["real_foot_sliding_cm"] = ref["foot_sliding_cm"]
+        entry["sliding_ratio"] = entry["foot_sliding_cm"] / max(ref["foot_sliding_cm"], 1e-6)
+        sp, ac = zip(*(speeds_and_accelerations(j) for j in joints))
+        sp, ac = np.concatenate(sp), np.concatenate(ac)
+        entry["wasserstein_speed"] = {g: wasserstein(sp[:, idx].ravel(), ref["speed"][:, idx].ravel(), rng)
+                                      for g, idx in JOINT_GROUPS.items()}
+        entry["wasserstein_accel"] = {g: wasserstein(ac[:, idx].ravel(), ref["accel"][:, idx].ravel(), rng)
+                                      for g, idx in JOINT_GROUPS.items()}
+    return entry
+
+
 def diversity(model, seed: SeedFrames, label, generator, n: int = 10) -> float:
     """Mean pairwise joint distance (cm) after 1 s between n samples from one seed."""
     rep = SeedFrames(seed.trans[:1].repeat(n, 1, 1), seed.root_orient[:1].repeat(n, 1, 1),
@@ -218,30 +242,13 @@ def evaluate(model: MotionPrimitiveModel, corpus, seconds: float, seeds_per_labe
             per_label[name] = {"seeds": "none in the corpus"}
             continue
         seed_frames = seed_batch(model, frames)
-        out = model.rollout(seed_frames, name, n_primitives, generator=generator)
-        joints = out.joints.numpy()
+        decoded = model.rollout(seed_frames, name, n_primitives, generator=generator, foot_lock=False)
+        joints = model.lock_feet(decoded, seed_frames).joints.numpy()   # what the rollout API returns
         rollouts[name] = (joints, frames)
         ref = real_reference(val, li) or real_reference(train, li)
         entry = {"seed_from": where, "rollouts": len(frames), "seconds": n_primitives * model.n_future / FPS}
-        entry["exploded"] = int(sum(explosion(j) for j in joints))
-        entry["nan"] = int(sum(not np.isfinite(j).all() for j in joints))
-        entry["contact_score"] = float(np.mean([contact_score(j, FPS, JOINT_NAMES) for j in joints]))
-        entry["foot_sliding_cm"] = float(np.mean([foot_sliding(j, FPS, JOINT_NAMES) for j in joints]))
-        if ref:
-            lo, hi = np.percentile(ref["pelvis_z"], [0.5, 99.5])
-            z = joints[:, :, 0, 2]
-            entry["pelvis_z_real_range"] = [float(lo), float(hi)]
-            entry["pelvis_z_generated_range"] = [float(np.percentile(z, 0.5)), float(np.percentile(z, 99.5))]
-            entry["pelvis_z_in_range"] = float(((z >= lo - 0.03) & (z <= hi + 0.03)).mean())
-            entry["real_contact_score"] = ref["contact"]
-            entry["real_foot_sliding_cm"] = ref["foot_sliding_cm"]
-            entry["sliding_ratio"] = entry["foot_sliding_cm"] / max(ref["foot_sliding_cm"], 1e-6)
-            sp, ac = zip(*(speeds_and_accelerations(j) for j in joints))
-            sp, ac = np.concatenate(sp), np.concatenate(ac)
-            entry["wasserstein_speed"] = {g: wasserstein(sp[:, idx].ravel(), ref["speed"][:, idx].ravel(), rng)
-                                          for g, idx in JOINT_GROUPS.items()}
-            entry["wasserstein_accel"] = {g: wasserstein(ac[:, idx].ravel(), ref["accel"][:, idx].ravel(), rng)
-                                          for g, idx in JOINT_GROUPS.items()}
+        entry.update(rollout_measures(joints, ref, rng))
+        entry["decoder_only"] = rollout_measures(decoded.joints.numpy(), ref, rng)
         entry["diversity_cm"] = diversity(model, seed_frames, name, generator)
         entry["real_spread_cm"] = real_spread(val, li, rng) if label_segments(val, li, FPS + 1) else real_spread(train, li, rng)
         per_label[name] = entry
@@ -335,7 +342,7 @@ def markdown_report(results: dict) -> str:
     rows = []
     for name, e in results["rollouts"].items():
         if "contact_score" not in e:
-            rows.append([name] + ["—"] * 10)
+            rows.append([name] + ["—"] * 11)
             continue
         ws = e.get("wasserstein_speed", {})
         rows.append([name, f"{e['rollouts']}×{e['seconds']:.0f}s ({e['seed_from']})", f"{e['exploded']}/{e['nan']}",
@@ -343,13 +350,17 @@ def markdown_report(results: dict) -> str:
                      f"{e['contact_score']:.3f} / {e.get('real_contact_score', float('nan')):.3f}",
                      f"{e['foot_sliding_cm']:.2f} / {e.get('real_foot_sliding_cm', float('nan')):.2f}",
                      f"{e.get('sliding_ratio', float('nan')):.2f}",
+                     f"{e['decoder_only']['contact_score']:.3f} / {e['decoder_only'].get('sliding_ratio', float('nan')):.2f}",
                      " / ".join(f"{ws.get(g, float('nan')):.2f}" for g in JOINT_GROUPS),
                      " / ".join(f"{e.get('wasserstein_accel', {}).get(g, float('nan')):.1f}" for g in JOINT_GROUPS),
                      f"{e['diversity_cm']:.1f} / {e['real_spread_cm']:.1f}",
                      f"{(results['label_control']['per_label'][name]['generated'] or 0):.2f}"])
+    lines.append("Rollouts as the API returns them (feet locked, core.motion.foot_lock); the decoder's own "
+                 "frames before locking in their own column.")
+    lines.append("")
     lines.append(markdown_table(
         ["label", "rollouts", "exploded/NaN", "pelvis z in real range", "contact gen / real",
-         "sliding cm gen / real", "sliding ratio", "W1 speed m/s legs/spine/arms", "W1 accel m/s² legs/spine/arms",
+         "sliding cm gen / real", "sliding ratio", "decoder only: contact / sliding ratio", "W1 speed m/s legs/spine/arms", "W1 accel m/s² legs/spine/arms",
          "diversity 1 s cm gen / real spread", "classified as label"], rows))
     lc, sc = results["label_control"], results["style_control"]
     lines += ["", f"Label classifier (trained on real train clips, {len(results['rollouts'])} labels, chance "

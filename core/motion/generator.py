@@ -233,22 +233,26 @@ class MotionPrimitiveModel:
 
     @torch.no_grad()
     def generate(self, seed: SeedFrames, label="walk", style=ANY, z: torch.Tensor | None = None,
-                 generator: torch.Generator | None = None) -> GeneratedMotion:
-        """One primitive (n_future frames) after the seed; z (B, z_dim) or sampled from N(0, I)."""
+                 generator: torch.Generator | None = None, foot_lock: bool = False) -> GeneratedMotion:
+        """One primitive (n_future frames) after the seed; z (B, z_dim) or sampled from N(0, I).
+        A caller that strings primitives together locks the feet of the whole motion once
+        (core.motion.foot_lock), so by default a single primitive is returned as decoded."""
         return self.rollout(seed, [label], 1, style=style,
                             z=None if z is None else torch.as_tensor(z, dtype=torch.float32)[None],
-                            generator=generator)
+                            generator=generator, foot_lock=foot_lock)
 
     @torch.inference_mode()
     def rollout(self, seed: SeedFrames, labels, n_primitives: int | None = None, style=ANY,
                 z: torch.Tensor | Callable | None = None, generator: torch.Generator | None = None,
-                progress: bool = False) -> GeneratedMotion:
+                progress: bool = False, foot_lock: bool = True) -> GeneratedMotion:
         """Primitive after primitive, each seeded by the last frames of the one before.
 
         labels: one label for all primitives, or a sequence of n_primitives labels (each a name,
         an index, or a per-body sequence). z: None (sampled with `generator`), a tensor
         (n_primitives, B, z_dim), or a callable (step, current world frames) -> (B, z_dim), which
-        is how a policy drives the model. Returns the generated frames only (not the seed).
+        is how a policy drives the model (it sees the decoder's own frames). foot_lock: pin
+        planted feet in the finished motion (core.motion.foot_lock), continuous with the seed;
+        False returns the decoder's frames as they are. Returns the generated frames only.
         """
         if isinstance(labels, (str, int, np.integer)):
             if n_primitives is None:
@@ -279,7 +283,28 @@ class MotionPrimitiveModel:
             zs.append(zk)
             label_rows.append(label_idx)
             current = BodyFrames.cat([current, result.future_world]).slice(slice(-self.n_seed, None))
-        return self._to_motion(BodyFrames.cat(outputs), rest, seed.betas, torch.stack(zs), torch.stack(label_rows))
+        motion = self._to_motion(BodyFrames.cat(outputs), rest, seed.betas, torch.stack(zs), torch.stack(label_rows))
+        return self.lock_feet(motion, seed) if foot_lock else motion
+
+    def lock_feet(self, motion: GeneratedMotion, seed: SeedFrames) -> GeneratedMotion:
+        """`motion` (generated after `seed`) with planted feet pinned, continuous with the seed."""
+        from core.motion.foot_lock import lock_feet
+        seed_world, rest = self.seed_frames(seed)
+        seed = self._to_motion(seed_world, rest, motion.betas, None, None)
+        body = kinematics.body_model()
+        parts = {"trans": [], "root_orient": [], "pose_body": [], "joints": []}
+        for b in range(motion.trans.shape[0]):
+            whole = [torch.cat([getattr(seed, k)[b], getattr(motion, k)[b]]).double().numpy()
+                     for k in ("trans", "root_orient", "pose_body")]
+            locked = lock_feet(*whole, motion.betas[b].double().numpy(), fps=FPS, body=body, context=self.n_seed)
+            for k in parts:
+                parts[k].append(torch.as_tensor(getattr(locked, k), dtype=torch.float32))
+        trans, root_orient, pose_body, joints = (torch.stack(parts[k]) for k in ("trans", "root_orient", "pose_body", "joints"))
+        b, t = trans.shape[:2]
+        frames = BodyFrames(trans + rest[:, None, 0], kinematics.matrix_from_axis_angle(root_orient),
+                            kinematics.matrix_from_axis_angle(pose_body.reshape(b, t, N_BODY, 3)), joints)
+        return GeneratedMotion(trans=trans, root_orient=root_orient, pose_body=pose_body, joints=joints,
+                               betas=motion.betas, z=motion.z, labels=motion.labels, frames=frames)
 
     @torch.no_grad()
     def reconstruct(self, seed: SeedFrames, future: SeedFrames, label, style=ANY) -> GeneratedMotion:

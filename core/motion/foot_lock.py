@@ -1,0 +1,148 @@
+"""Foot locking for generated motion: planted feet stay exactly where they were put down.
+
+The decoder regresses each primitive's frames, and regression leaves the feet creeping by a
+millimetre or two per frame while they should be planted; an animator sees that as skating.
+The training clips went through a contact cleanup after retargeting (core.mocap.feet), and
+generated motion goes through the same one here, so the two are measured alike: contacts are
+found with the same rule (a foot joint near its planted height and slower than 0.3 m/s), each
+contact run is pinned where the foot was on average (a foot that creeps for seconds is
+re-placed in small steps, and a raised heel stays raised), eased in and out, the body is lowered
+where a pin is out of the leg's reach, and the legs reach the pins by two-bone IK.
+
+Unlike the mocap cleanup, which re-solves every rotation from joint positions, only the leg
+rotations (hips, knees, ankles) change here, each by the smallest rotation that carries its
+bone onto the solved direction: the rest of the body keeps exactly what the model made (head
+and wrist rotations, which joint positions alone do not determine, included).
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from core.body import rotations as rot
+from core.body.forward_kinematics import forward_kinematics
+from core.body.model import BodyModel
+from core.body.skeleton import BODY_JOINT_NAMES
+from core.errors import InputError
+from core.metrics.motion_quality import FOOT_JOINTS, detect_foot_contacts
+from core.mocap.feet import FOOT_INDICES, contact_runs, floor_lift, foot_goals, planted_heights, reach_drop, solve_legs
+from core.mocap.retarget import J, _shortest_arc, global_to_parameters
+from core.mocap.source import CONTACT_HEIGHT_M, CONTACT_SPEED_MS
+
+# A planted foot of the decoder can creep slowly for seconds (a seated or standing body
+# shuffling); pinning such a run at one point would tear the foot away from the leg. A run is
+# cut where the foot has moved this far from where it was put down, and the foot moves to its
+# next pin over a few free frames, like a small re-placement step.
+REPLANT_DISTANCE_M = 0.025
+REPLANT_FRAMES = 4
+# Mocap contacts are feet on the floor; a decoded "still and low" foot may be a raised heel.
+# Feet within this height of planted are set down, higher ones only lowered by it.
+LIFT_TOLERANCE_M = 0.02
+FADE_IN_FRAMES = 5
+
+LEG_CHAINS = {side: tuple(J[f"{side}_{j}"] for j in ("hip", "knee", "ankle", "foot")) for side in ("left", "right")}
+
+
+@dataclass
+class LockedMotion:
+    """One body's motion (T frames) after foot locking; contacts (T, 4) in FOOT_JOINTS order."""
+    trans: np.ndarray        # (T, 3)
+    root_orient: np.ndarray  # (T, 3)
+    pose_body: np.ndarray    # (T, 63)
+    joints: np.ndarray       # (T, 22, 3)
+    contacts: np.ndarray     # (T, 4) bool
+
+
+def find_contacts(joints: np.ndarray, planted: np.ndarray, fps: float) -> np.ndarray:
+    """Foot contacts (T, 4) of a motion by the rule the training clips were cleaned with."""
+    return detect_foot_contacts(joints, fps, BODY_JOINT_NAMES, FOOT_JOINTS, height_threshold=CONTACT_HEIGHT_M,
+                                speed_threshold=CONTACT_SPEED_MS, floor=planted)
+
+
+def split_drifting_runs(track: np.ndarray, flags: np.ndarray, distance: float = REPLANT_DISTANCE_M,
+                        gap: int = REPLANT_FRAMES) -> np.ndarray:
+    """Contact flags (T,) of one foot joint with every run cut where the joint's ground position
+    (track (T, 3)) has moved `distance` from the start of its piece, leaving `gap` free frames."""
+    flags = flags.astype(bool).copy()
+    for start, stop in contact_runs(flags, min_length=1):
+        anchor = track[start, :2]
+        t = start + 1
+        while t < stop:
+            if np.linalg.norm(track[t, :2] - anchor) > distance:
+                flags[t:min(t + gap, stop)] = False
+                t += gap
+                if t < stop:
+                    anchor = track[t, :2]
+            t += 1
+    return flags
+
+
+def leg_rotations(glob: np.ndarray, before: np.ndarray, after: np.ndarray) -> np.ndarray:
+    """Global rotations (T, 22, 3, 3) with each leg's hip, knee and ankle turned by the smallest
+    rotation that takes its bone from the `before` joint positions onto the `after` ones.
+
+    The bones keep their lengths in `after` (solve_legs guarantees it), so forward kinematics
+    of the result puts the knees, ankles and toes where `after` has them."""
+    glob = glob.copy()
+    for hip, knee, ankle, foot in LEG_CHAINS.values():
+        carried = np.broadcast_to(np.eye(3), glob.shape[:1] + (3, 3))  # what the parents' change did
+        for joint, child in ((hip, knee), (knee, ankle), (ankle, foot)):
+            bone = (carried @ (before[:, child] - before[:, joint])[..., None])[..., 0]
+            turn = _shortest_arc(bone, after[:, child] - after[:, joint]) @ carried
+            glob[:, joint] = turn @ glob[:, joint]
+            carried = turn
+        glob[:, foot] = carried @ glob[:, foot]  # the toe joint keeps its local rotation
+    return glob
+
+
+def lock_feet(trans, root_orient, pose_body, betas, fps: float = 30.0, body: BodyModel | None = None,
+              context: int = 0) -> LockedMotion:
+    """Foot-locked copy of one body's motion: trans (T, 3), root_orient (T, 3), pose_body (T, 63)
+    axis-angle, betas (10,), world coordinates with the floor at z = 0.
+
+    The first `context` frames are ones the caller already has (a rollout's seed): a foot planted
+    there stays where it is, vertical corrections fade in after them, and only the frames after
+    them are returned, so the result continues the context without a jump."""
+    trans = np.array(trans, dtype=np.float64)
+    root_orient = np.asarray(root_orient, dtype=np.float64)
+    pose_body = np.asarray(pose_body, dtype=np.float64)
+    betas = np.asarray(betas, dtype=np.float64)
+    n = trans.shape[0]
+    if trans.shape != (n, 3) or root_orient.shape != (n, 3) or pose_body.shape != (n, 63):
+        raise InputError(f"lock_feet: expected trans (T, 3), root_orient (T, 3), pose_body (T, 63); got "
+                         f"{trans.shape}, {root_orient.shape}, {pose_body.shape}")
+    body = body or BodyModel.load()
+    kin = forward_kinematics(body, root_orient, pose_body, trans, betas)
+    joints = np.asarray(kin.positions)
+    if not 0 <= context < n:
+        raise InputError(f"lock_feet: context of {context} frames for a motion of {n}")
+    if n - context < 2:
+        keep = slice(context, None)
+        return LockedMotion(trans[keep], root_orient[keep].copy(), pose_body[keep].copy(), joints[keep],
+                            np.zeros((n - context, 4), dtype=bool))
+    rest = body.rest_joints(betas)[:22]
+    planted = planted_heights(body, betas)
+    contacts = find_contacts(joints, planted, fps)
+    for k, joint in enumerate(FOOT_INDICES):
+        contacts[:, k] = split_drifting_runs(joints[:, joint], contacts[:, k])
+    anchor = context - 1 if context else None
+    goals = foot_goals(joints, contacts, planted, rest, lift_tolerance=LIFT_TOLERANCE_M, anchor_frame=anchor)
+    # Vertical moves of the whole body fade in after the context, which the caller keeps as it is.
+    fade = np.clip((np.arange(n) - (context - 1)) / FADE_IN_FRAMES, 0.0, 1.0) if context else np.ones(n)
+    drop = fade * reach_drop(joints, goals, contacts, rest)
+    trans[:, 2] -= drop
+    joints = joints.copy()
+    joints[..., 2] -= drop[:, None]
+    solved = solve_legs(joints, goals, rest)
+    glob = leg_rotations(np.asarray(kin.rotations), joints, solved)
+    root_orient, pose_body = global_to_parameters(glob)
+    joints = np.asarray(forward_kinematics(body, root_orient, pose_body, trans, betas).positions)
+    lift = fade * floor_lift(joints, planted)
+    trans[:, 2] += lift
+    joints[..., 2] += lift[:, None]
+    keep = slice(context, None)
+    return LockedMotion(trans[keep], root_orient[keep], pose_body[keep], joints[keep], contacts[keep])
+
+
+__all__ = ["LockedMotion", "find_contacts", "leg_rotations", "lock_feet", "split_drifting_runs"]
