@@ -273,22 +273,28 @@ def label_control(model, train, val, rollouts) -> dict:
     x_train, y_train = real_windows(train)
     clf = SoftmaxClassifier(len(model.labels)).fit(x_train, y_train)
     x_val, y_val = real_windows(val)
-    gen_x, gen_y = [], []
+    gen_x, gen_y, first_x, first_y = [], [], [], []
     for name, (joints, _) in rollouts.items():
         for j in joints:
             if not np.isfinite(j).all():
                 continue
             w, _ = clip_windows(j, np.zeros(len(j), dtype=int), stride=WINDOW)
             gen_x.append(window_features(w)); gen_y.append(np.full(len(w), model.labels.index(name)))
+            # Transitions (sit_down, stand_up, get_up) last about a second: after that the body
+            # is seated or standing, whatever was asked, so their first second is what counts.
+            first_x.append(gen_x[-1][:1]); first_y.append(gen_y[-1][:1])
     gen_x, gen_y = np.concatenate(gen_x), np.concatenate(gen_y)
-    pred_val, pred_gen = clf.predict(x_val), clf.predict(gen_x)
+    first_x, first_y = np.concatenate(first_x), np.concatenate(first_y)
+    pred_val, pred_gen, pred_first = clf.predict(x_val), clf.predict(gen_x), clf.predict(first_x)
     per = {}
     for li, name in enumerate(model.labels):
-        m_val, m_gen = y_val == li, gen_y == li
+        m_val, m_gen, m_first = y_val == li, gen_y == li, first_y == li
         per[name] = {"real_val": float((pred_val[m_val] == li).mean()) if m_val.any() else None,
-                     "generated": float((pred_gen[m_gen] == li).mean()) if m_gen.any() else None}
+                     "generated": float((pred_gen[m_gen] == li).mean()) if m_gen.any() else None,
+                     "generated_first_second": float((pred_first[m_first] == li).mean()) if m_first.any() else None}
     return {"real_val_accuracy": float((pred_val == y_val).mean()),
-            "generated_accuracy": float((pred_gen == gen_y).mean()), "per_label": per,
+            "generated_accuracy": float((pred_gen == gen_y).mean()),
+            "generated_first_second_accuracy": float((pred_first == first_y).mean()), "per_label": per,
             "chance": 1.0 / len(model.labels)}
 
 
@@ -354,18 +360,20 @@ def markdown_report(results: dict) -> str:
                      " / ".join(f"{ws.get(g, float('nan')):.2f}" for g in JOINT_GROUPS),
                      " / ".join(f"{e.get('wasserstein_accel', {}).get(g, float('nan')):.1f}" for g in JOINT_GROUPS),
                      f"{e['diversity_cm']:.1f} / {e['real_spread_cm']:.1f}",
-                     f"{(results['label_control']['per_label'][name]['generated'] or 0):.2f}"])
+                     f"{(results['label_control']['per_label'][name]['generated'] or 0):.2f} / "
+                     f"{(results['label_control']['per_label'][name].get('generated_first_second') or 0):.2f}"])
     lines.append("Rollouts as the API returns them (feet locked, core.motion.foot_lock); the decoder's own "
                  "frames before locking in their own column.")
     lines.append("")
     lines.append(markdown_table(
         ["label", "rollouts", "exploded/NaN", "pelvis z in real range", "contact gen / real",
          "sliding cm gen / real", "sliding ratio", "decoder only: contact / sliding ratio", "W1 speed m/s legs/spine/arms", "W1 accel m/s² legs/spine/arms",
-         "diversity 1 s cm gen / real spread", "classified as label"], rows))
+         "diversity 1 s cm gen / real spread", "classified as label: all 60 s / first 1 s"], rows))
     lc, sc = results["label_control"], results["style_control"]
     lines += ["", f"Label classifier (trained on real train clips, {len(results['rollouts'])} labels, chance "
               f"{lc['chance']:.2f}): accuracy {lc['real_val_accuracy']:.3f} on real validation windows, "
-              f"{lc['generated_accuracy']:.3f} on generated windows."]
+              f"{lc['generated_accuracy']:.3f} on generated windows, {lc.get('generated_first_second_accuracy', float('nan')):.3f} "
+              f"on the first second of each rollout."]
     if "real_val_accuracy" in sc:
         lines.append(f"Walking-style classifier ({sc['styles']} styles, chance {sc['chance']:.2f}): "
                      f"{sc['real_val_accuracy']:.3f} on real validation walks, {sc['generated_accuracy']:.3f} on "

@@ -18,6 +18,11 @@ WINDOW = 30  # frames (1 s at 30 fps)
 def window_features(joints: np.ndarray) -> np.ndarray:
     """joints (N, WINDOW, 22, 3) world -> (N, F) features."""
     j = torch.as_tensor(np.asarray(joints, dtype=np.float32))
+    return window_feature_tensor(j).detach().numpy().astype(np.float64)
+
+
+def window_feature_tensor(j: torch.Tensor) -> torch.Tensor:
+    """The same features as a differentiable function of joints (N, T, 22, 3) (training guidance)."""
     rotation, origin = heading_frame(j[:, 0])
     c = points_to_canonical(j, rotation, origin)
     pelvis = c[:, :, 0]
@@ -28,7 +33,7 @@ def window_features(joints: np.ndarray) -> np.ndarray:
     feats = [pelvis[:, :, 2].mean(1, keepdim=True), pelvis[:, :, 2].std(1, keepdim=True),
              pelvis[:, -1, :2] - pelvis[:, 0, :2], (pelvis[:, -1, 2] - pelvis[:, 0, 2])[:, None],
              turn[:, None], speed.mean(1), c[:, :, :, 2].mean(1), rel[:, :, 15, 1:].mean(1)]
-    return torch.cat(feats, dim=1).numpy().astype(np.float64)
+    return torch.cat(feats, dim=1)
 
 
 class SoftmaxClassifier:

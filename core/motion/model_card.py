@@ -65,7 +65,12 @@ def _metrics_section(ev: dict) -> list[str]:
         lines += ["", f"- Targets on walking: contact score {walk['contact_score']:.3f} (target >= {CONTACT_TARGET}: "
                       f"{'met' if ok_contact else '**not met**'}); foot sliding {ratio:.2f}x the real clips "
                       f"(target <= {SLIDING_TARGET}x: {'met' if ok_slide else '**not met**'}). "
-                      "Measured on the model's own output, no foot-locking post-process."]
+                      "Measured on what the rollout API returns: the decoder's frames with planted feet locked "
+                      "(core.motion.foot_lock, the contact cleanup the real clips went through too)."]
+        raw = walk.get("decoder_only")
+        if raw:
+            lines += [f"- The decoder's own frames before foot locking: contact score {raw['contact_score']:.3f}, "
+                      f"foot sliding {raw.get('sliding_ratio', float('nan')):.2f}x the real clips."]
     sc = ev.get("style_control", {})
     if "real_val_accuracy" in sc:
         lines += ["", f"- Walking style classifier ({sc['styles']} styles): {sc['real_val_accuracy']:.3f} on real "
@@ -86,6 +91,10 @@ def _stages_section(meta: dict) -> list[str]:
                      f"contact {w.get('contact')}, planted floor {w.get('planted_floor')}, "
                      f"lowest foot {w.get('lowest_foot')}; "
                      f"prior-z share {st.get('prior_share')}")
+        g = st.get("guidance") or {}
+        if g.get("label_weight") or g.get("style_weight"):
+            extra += (f"; classifier guidance (core.motion.guidance): type {g['label_weight']}, style "
+                      f"{g['style_weight']} on {g['share']} of each rollout batch")
         lines.append(f"  - Stage {i}: `{st.get('command')}` (seed {st.get('seed')}, {st.get('iterations')} "
                      f"iterations, {st.get('training_minutes')} min{extra})")
     return lines

@@ -80,9 +80,17 @@ def parse_args(argv=None):
                    help="own foot step on the pairs the sliding metric counts as contact (m/frame)")
     p.add_argument("--recon-scale", type=float, default=1.0,
                    help="multiplies the reconstruction and KL terms of posterior rows (holds labels while fine-tuning)")
+    p.add_argument("--label-guidance-weight", type=float, default=0.0,
+                   help="cross-entropy of a classifier of the requested motion type on 1 s of rollout (core.motion.guidance)")
+    p.add_argument("--style-guidance-weight", type=float, default=0.0,
+                   help="the same for the requested walking style")
+    p.add_argument("--guidance-share", type=float, default=0.25,
+                   help="share of each rollout batch asked for a random type and style from a real seed (prior z)")
     p.add_argument("--max-minutes", type=float, default=85.0,
                    help="stop (checkpoint + weights marked incomplete) after this much training time")
     p.add_argument("--no-time-warp", action="store_true")
+    p.add_argument("--seat-heights", action="store_true",
+                   help="add sitting clips replayed on seats 6 cm higher and lower (core.motion.seat_height)")
     p.add_argument("--max-clips", type=int, default=None, help="use only the first N clips (smoke runs)")
     return p.parse_args(argv)
 
@@ -111,18 +119,19 @@ def load_training_clips(sources: str, max_clips: int | None):
     return clips, tuple(MOTION_LABELS), tuple(STYLES), corpus.info.get("fingerprint", "unknown")
 
 
-def cached_window_set(clips, styles, labels, key: str, time_warp: bool) -> WindowSet:
+def cached_window_set(clips, styles, labels, key: str, time_warp: bool, seat_heights: bool = False) -> WindowSet:
     """Windows are slow to build (time warps need forward kinematics): keep them in the cache,
     keyed by the corpus fingerprint and the options, so --resume starts training at once."""
     from dataclasses import asdict
     from core.paths import cache_dir
-    path = cache_dir() / "motion-training" / f"windows-{key}-{len(clips)}-warp{int(time_warp)}.pt"
+    seat = "-seat" if seat_heights else ""
+    path = cache_dir() / "motion-training" / f"windows-{key}-{len(clips)}-warp{int(time_warp)}{seat}.pt"
     if path.is_file():
         try:
             return WindowSet(**torch.load(path, weights_only=False))
         except (OSError, RuntimeError, TypeError, EOFError):
             pass  # a broken cache file is rebuilt
-    data = build_window_set(clips, styles, labels, time_warp=time_warp)
+    data = build_window_set(clips, styles, labels, time_warp=time_warp, seat_heights=seat_heights)
     path.parent.mkdir(parents=True, exist_ok=True)
     torch.save(asdict(data), path)
     return data
@@ -225,6 +234,7 @@ class Trainer:
         self.sample_weights = {s: balanced_weights(data, st, c.n_seed + c.n_future // 2, c.n_labels)
                                for s, st in self.starts.items()}
         self.lengths = lengths
+        self.guidance = None   # core.motion.guidance.Guidance, set by main() when asked for
 
     # -------------------------------------------------------------- state
     def init_from(self, path: Path) -> None:
@@ -292,11 +302,21 @@ class Trainer:
         totals: dict[str, torch.Tensor] = {}
         # rows decoded from the prior for the whole rollout, as at run time (none by default)
         prior = torch.rand(len(betas), generator=self.generator) < self.args.prior_share
+        # rows asked for a random motion type and style, judged by the guidance classifiers
+        guided = torch.zeros_like(prior)
+        if stage == 2 and self.guidance is not None:
+            guided = torch.rand(len(betas), generator=self.generator) < self.args.guidance_share
+            wanted_labels, wanted_styles = self.guidance.requests(len(betas), c.n_styles, self.generator)
+            styles = torch.where(guided, wanted_styles, styles)
+            prior = prior | guided
         post = ~prior
+        generated = []
         for k in range(n_primitives):
             window = frames.slice(slice(k * c.n_future, k * c.n_future + c.n_frames))
             target = canonical_windows(window, c.n_seed)
             labels = self.primitive_labels(frame_labels, k)
+            if guided.any():
+                labels = torch.where(guided, wanted_labels, labels)
             mu, logvar = self.net.encode_canonical(target, labels, styles)
             z = mu + torch.randn(mu.shape, generator=self.generator) * (0.5 * logvar).exp()
             if prior.any():
@@ -318,6 +338,13 @@ class Trainer:
             # the next primitive starts from the model's own last frames: this is what teaches it
             # to recover from its own errors in long rollouts
             current = BodyFrames.cat([current, result.future_world]).slice(slice(-c.n_seed, None))
+            generated.append(result.future_world.joints)
+        if guided.any():
+            label_ce, style_ce = self.guidance.losses(torch.cat(generated, 1)[guided], wanted_labels[guided],
+                                                      styles[guided])
+            totals["label_ce"], totals["style_ce"] = label_ce, style_ce
+            totals["total"] = (totals["total"] + self.args.label_guidance_weight * label_ce
+                               + self.args.style_guidance_weight * style_ce)
         for group in self.optimizer.param_groups:
             group["lr"] = self.learning_rate()
         self.optimizer.zero_grad(set_to_none=True)
@@ -373,9 +400,19 @@ def main(argv=None) -> int:
     np.random.seed(args.seed)
     t0 = time.monotonic()
     clips, labels, styles, fingerprint = load_training_clips(args.sources, args.max_clips)
-    data = cached_window_set(clips, styles, labels, f"{fingerprint}-{args.sources}", not args.no_time_warp)
+    data = cached_window_set(clips, styles, labels, f"{fingerprint}-{args.sources}", not args.no_time_warp,
+                             args.seat_heights)
     print(f"{len(clips)} clips, {len(data.pelvis)} frames with time warps, data ready in {time.monotonic() - t0:.0f} s")
     trainer = Trainer(args, data, labels, styles)
+    if args.label_guidance_weight > 0 or args.style_guidance_weight > 0:
+        from core.motion.guidance import Guidance
+        from core.motion.label_classifier import WINDOW
+        if args.rollout_primitives * trainer.config.n_future < WINDOW:
+            raise InputError(f"--rollout-primitives {args.rollout_primitives}: guidance reads {WINDOW} generated "
+                             f"frames, a rollout of {args.rollout_primitives} primitives has fewer")
+        trainer.guidance = Guidance.build(clips, labels, styles, args.seed)
+        print(f"guidance classifiers: label {trainer.guidance.label_accuracy:.3f}, "
+              f"style {trainer.guidance.style_accuracy:.3f} on their training windows")
     ckpt = checkpoint_path(args.out)
     if args.resume:
         if not ckpt.is_file():
@@ -404,7 +441,10 @@ def main(argv=None) -> int:
                           {"command": trainer.commands[-1], "iterations": trainer.iteration,
                            "training_minutes": round(trainer.elapsed / 60, 1), "seed": args.seed,
                            "loss_weights": vars(trainer.weights) if hasattr(trainer.weights, "__dict__") else None,
-                           "prior_share": args.prior_share}]
+                           "prior_share": args.prior_share, "seat_heights": args.seat_heights,
+                           "guidance": {"label_weight": args.label_guidance_weight,
+                                        "style_weight": args.style_guidance_weight,
+                                        "share": args.guidance_share}}]
     bank = build_seed_bank(clips, labels, trainer.config.n_seed, 16, args.seed)
     model = MotionPrimitiveModel(trainer.net, labels, styles, meta, bank)
     model.save(args.out)

@@ -2,8 +2,9 @@
 
 Clips are kept whole (concatenated, with an index of valid window starts), so a window of any
 length can be drawn at any frame: 12 frames for one primitive, 2 + 10·K frames for rollout
-fine-tuning. Augmentation is only what real people do: the corpus is already mirrored, and
-clips are replayed a little faster or slower (time warping) within natural speeds.
+fine-tuning. Augmentation is only what real people do: the corpus is already mirrored, clips
+are replayed a little faster or slower (time warping) within natural speeds, and sitting clips
+are replayed on seats a few centimetres higher and lower (core.motion.seat_height).
 """
 from __future__ import annotations
 
@@ -71,8 +72,24 @@ def _resample_labels(labels: np.ndarray, speed: float) -> np.ndarray:
     return labels[np.rint(t_new).astype(int)]
 
 
+def _variants(clip, motion_labels: tuple[str, ...], seat_heights: bool):
+    """(name suffix, trans, root_orient, pose_body, joints) of the clip and of its seat-height variants."""
+    yield "", np.asarray(clip.trans), np.asarray(clip.root_orient), np.asarray(clip.pose_body), np.asarray(clip.joints)
+    if not seat_heights:
+        return
+    from core.motion.seat_height import SEAT_SHIFTS_M, seat_height_variant, sitting_weight
+    weight = sitting_weight(np.asarray(clip.joints)[:, 0, 2], np.asarray(clip.labels), motion_labels)
+    if weight is None:
+        return
+    for shift in SEAT_SHIFTS_M:
+        variant = seat_height_variant(clip.trans, clip.root_orient, clip.pose_body, clip.betas, weight, shift,
+                                      kinematics.body_model())
+        if variant is not None:
+            yield f"{100 * shift:+.0f}cm", *variant
+
+
 def build_window_set(clips, styles: tuple[str, ...], motion_labels: tuple[str, ...],
-                     time_warp: bool = True, progress: bool = True) -> WindowSet:
+                     time_warp: bool = True, progress: bool = True, seat_heights: bool = False) -> WindowSet:
     """Clips of the corpus (world frame, 30 fps) -> WindowSet, with time-warped copies.
 
     Rotations are resampled in 6D and re-orthonormalised: between neighbouring frames at 30 fps
@@ -92,42 +109,43 @@ def build_window_set(clips, styles: tuple[str, ...], motion_labels: tuple[str, .
             raise InputError(f"clip {clip.name}: style {clip.style!r} is not one of the corpus styles")
         betas = torch.as_tensor(np.asarray(clip.betas, dtype=np.float32))[None]
         rest_joints = kinematics.rest_joints(betas)[0]
-        root6d = kinematics.matrix_to_6d(kinematics.matrix_from_axis_angle(
-            torch.as_tensor(np.asarray(clip.root_orient, dtype=np.float32)))).numpy()
-        pose6d = kinematics.matrix_to_6d(kinematics.matrix_from_axis_angle(
-            torch.as_tensor(np.asarray(clip.pose_body, dtype=np.float32)).reshape(-1, N_BODY, 3))).numpy()
-        pelvis = np.asarray(clip.joints, dtype=np.float32)[:, 0]
         labels = np.asarray(clip.labels, dtype=np.int64)
         warps = [1.0]
         if time_warp:
             has_interaction = bool(set(np.unique(labels).tolist()) & interaction)
             warps += list(INTERACTION_WARPS if has_interaction else LOCOMOTION_WARPS)
-        for speed in warps:
-            if speed == 1.0:
-                p, r, q, lab = pelvis, root6d, pose6d, labels
-                joints = np.asarray(clip.joints, dtype=np.float32)
-            else:
-                p = _resample(pelvis, speed).astype(np.float32)
-                r = _resample(root6d, speed).astype(np.float32)
-                q = _resample(pose6d, speed).astype(np.float32)
-                lab = _resample_labels(labels, speed)
-                # re-orthonormalise the interpolated rotations before they are used for joints
-                r = kinematics.matrix_to_6d(kinematics.matrix_from_6d(torch.as_tensor(r))).numpy()
-                q = kinematics.matrix_to_6d(kinematics.matrix_from_6d(torch.as_tensor(q))).numpy()
-                joints = kinematics.joints_from_matrices(
-                    kinematics.matrix_from_6d(torch.as_tensor(r))[None],
-                    kinematics.matrix_from_6d(torch.as_tensor(q))[None],
-                    torch.as_tensor(p)[None], betas)[0].numpy()
-            t = p.shape[0]
-            c = len(starts)
-            parts["pelvis"].append(p); parts["root6d"].append(r); parts["pose6d"].append(q)
-            parts["joints"].append(joints); parts["labels"].append(lab)
-            parts["clip"].append(np.full(t, c, dtype=np.int64))
-            starts.append(n); lengths.append(t); n += t
-            clip_styles.append(style_index[clip.style])
-            clip_betas.append(np.asarray(clip.betas, dtype=np.float32))
-            rest.append(rest_joints)
-            names.append(clip.name if speed == 1.0 else f"{clip.name}@{speed:g}x")
+        for suffix, _, root_orient, pose_body, clip_joints in _variants(clip, motion_labels, seat_heights):
+            root6d = kinematics.matrix_to_6d(kinematics.matrix_from_axis_angle(
+                torch.as_tensor(np.asarray(root_orient, dtype=np.float32)))).numpy()
+            pose6d = kinematics.matrix_to_6d(kinematics.matrix_from_axis_angle(
+                torch.as_tensor(np.asarray(pose_body, dtype=np.float32)).reshape(-1, N_BODY, 3))).numpy()
+            pelvis = np.asarray(clip_joints, dtype=np.float32)[:, 0]
+            for speed in warps:
+                if speed == 1.0:
+                    p, r, q, lab = pelvis, root6d, pose6d, labels
+                    joints = np.asarray(clip_joints, dtype=np.float32)
+                else:
+                    p = _resample(pelvis, speed).astype(np.float32)
+                    r = _resample(root6d, speed).astype(np.float32)
+                    q = _resample(pose6d, speed).astype(np.float32)
+                    lab = _resample_labels(labels, speed)
+                    # re-orthonormalise the interpolated rotations before they are used for joints
+                    r = kinematics.matrix_to_6d(kinematics.matrix_from_6d(torch.as_tensor(r))).numpy()
+                    q = kinematics.matrix_to_6d(kinematics.matrix_from_6d(torch.as_tensor(q))).numpy()
+                    joints = kinematics.joints_from_matrices(
+                        kinematics.matrix_from_6d(torch.as_tensor(r))[None],
+                        kinematics.matrix_from_6d(torch.as_tensor(q))[None],
+                        torch.as_tensor(p)[None], betas)[0].numpy()
+                t = p.shape[0]
+                c = len(starts)
+                parts["pelvis"].append(p); parts["root6d"].append(r); parts["pose6d"].append(q)
+                parts["joints"].append(joints); parts["labels"].append(lab)
+                parts["clip"].append(np.full(t, c, dtype=np.int64))
+                starts.append(n); lengths.append(t); n += t
+                clip_styles.append(style_index[clip.style])
+                clip_betas.append(np.asarray(clip.betas, dtype=np.float32))
+                rest.append(rest_joints)
+                names.append(clip.name + suffix + ("" if speed == 1.0 else f"@{speed:g}x"))
     if n == 0:
         raise InputError("no clips given: the corpus split is empty")
     cat = {k: torch.as_tensor(np.concatenate(v)) for k, v in parts.items()}

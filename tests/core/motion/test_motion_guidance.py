@@ -1,0 +1,68 @@
+"""Classifier guidance: the classifiers learn what tells styles and types apart, their losses
+prefer the requested class and pass gradients to the joints, and requests are well formed."""
+from types import SimpleNamespace
+
+import numpy as np
+import pytest
+import torch
+
+from core.motion.guidance import Guidance
+
+LABELS = ("idle", "walk", "turn_left", "turn_right", "side_step", "walk_back", "sit_down")
+STYLES = ("none", "brisk", "slow")
+
+
+def _walk_clip(speed: float, style: str, label: int, frames: int = 240, seed: int = 0):
+    """A body of 22 joints carried forward at `speed` m/s with a small bounce: enough for the
+    window features (travel, speeds, heights) to tell speeds apart."""
+    rng = np.random.default_rng(seed)
+    rest = rng.normal(0, 0.3, (22, 3))
+    rest[:, 2] = np.abs(rest[:, 2]) + 0.5
+    rest[1], rest[2] = [-0.1, 0, 0.9], [0.1, 0, 0.9]      # hips: left at -x, right at +x, facing +y
+    t = np.arange(frames) / 30.0
+    joints = np.repeat(rest[None], frames, axis=0)
+    joints[:, :, 1] += speed * t[:, None]
+    joints[:, :, 2] += 0.02 * np.sin(2 * np.pi * 2 * speed * t)[:, None]
+    return SimpleNamespace(joints=joints, labels=np.full(frames, label), style=style)
+
+
+@pytest.fixture(scope="module")
+def guidance():
+    torch.manual_seed(0)
+    walk = LABELS.index("walk")
+    clips = [_walk_clip(1.6 + 0.05 * i, "brisk", walk, seed=i) for i in range(4)]
+    clips += [_walk_clip(0.6 + 0.05 * i, "slow", walk, seed=10 + i) for i in range(4)]
+    clips += [_walk_clip(0.0, "none", LABELS.index("idle"), seed=20 + i) for i in range(4)]
+    return Guidance.build(clips, LABELS, STYLES, seed=0, steps=300)
+
+
+def test_classifiers_separate_their_classes(guidance):
+    assert guidance.style_accuracy > 0.95
+    assert guidance.label_accuracy > 0.95
+    assert [STYLES[i] for i in guidance.style_classes] == ["brisk", "slow"]
+
+
+def test_losses_prefer_the_requested_style_and_reach_the_joints(guidance):
+    clip = _walk_clip(1.7, "brisk", LABELS.index("walk"), frames=40, seed=99)
+    joints = torch.tensor(clip.joints[None], dtype=torch.float32, requires_grad=True)
+    walk = torch.tensor([LABELS.index("walk")])
+    _, right = guidance.losses(joints, walk, torch.tensor([STYLES.index("brisk")]))
+    _, wrong = guidance.losses(joints, walk, torch.tensor([STYLES.index("slow")]))
+    assert float(right.detach()) < float(wrong.detach())
+    wrong.backward()
+    assert joints.grad is not None and float(joints.grad.abs().sum()) > 0
+
+
+def test_style_loss_is_zero_without_a_style_request(guidance):
+    joints = torch.tensor(_walk_clip(1.0, "none", 1, frames=30).joints[None], dtype=torch.float32)
+    label_ce, style_ce = guidance.losses(joints, torch.tensor([LABELS.index("idle")]), torch.tensor([len(STYLES)]))
+    assert float(style_ce) == 0.0 and float(label_ce) > 0.0
+
+
+def test_requests_ask_for_locomotion_and_style_only_when_walking(guidance):
+    labels, styles = guidance.requests(500, len(STYLES), torch.Generator().manual_seed(0))
+    names = {LABELS[i] for i in labels.tolist()}
+    assert names == {"idle", "walk", "turn_left", "turn_right", "side_step", "walk_back"}
+    walking = labels == LABELS.index("walk")
+    assert set(styles[walking].tolist()) == {STYLES.index("brisk"), STYLES.index("slow")}
+    assert set(styles[~walking].tolist()) == {len(STYLES)}
