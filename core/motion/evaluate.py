@@ -255,6 +255,7 @@ def evaluate(model: MotionPrimitiveModel, corpus, seconds: float, seeds_per_labe
     results["rollouts"] = per_label
     results["label_control"] = label_control(model, train, val, rollouts)
     results["style_control"] = style_control(model, train, val, generator, rng)
+    results["seat_heights"] = seat_heights_held(model, train, val, rng)
     results["eval_seconds"] = time.monotonic() - t0
     if images_dir is not None:
         from core.motion.contact_sheet import write_contact_sheets
@@ -332,6 +333,43 @@ def style_control(model, train, val, generator, rng, seconds: float = 10.0) -> d
             "generated_accuracy": float((clf.predict(gx) == gy).mean()), "chance": 1.0 / len(styles)}
 
 
+def seat_heights_held(model, train, val, rng, seconds: float = 3.0, count: int = 8) -> dict:
+    """Seated seeds moved onto seats 6 cm lower and higher (core.motion.seat_height): does a
+    seated rollout stay at the seat height of its seed, or slide back to the corpus' heights?
+    Mean and mean absolute pelvis height change from the seed over `seconds`, cm."""
+    from core.motion.seat_height import SEAT_SHIFTS_M, seat_height_variant
+    if "seated" not in model.labels:
+        return {"note": "no seated label"}
+    frames, where = pick_seeds(model, val, train, model.labels.index("seated"), count, rng)
+    if not frames:
+        return {"note": "no seated seeds"}
+    base = seed_batch(model, frames)
+    n_prim = int(np.ceil(seconds * FPS / model.n_future))
+    out = {"seed_from": where, "seeds": len(frames), "seconds": n_prim * model.n_future / FPS}
+    body = kinematics.body_model()
+    for shift in (SEAT_SHIFTS_M[0], 0.0, SEAT_SHIFTS_M[1]):
+        parts = []
+        for b in range(base.trans.shape[0]):
+            if shift == 0.0:
+                parts.append((base.trans[b], base.root_orient[b], base.pose_body[b]))
+                continue
+            v = seat_height_variant(base.trans[b].double().numpy(), base.root_orient[b].double().numpy(),
+                                    base.pose_body[b].double().numpy(), base.betas[b].double().numpy(),
+                                    np.ones(base.trans.shape[1]), shift, body)
+            if v is not None:
+                parts.append(tuple(torch.as_tensor(x, dtype=torch.float32) for x in v[:3]))
+        if not parts:
+            continue
+        seed = SeedFrames(*(torch.stack([p[i] for p in parts]) for i in range(3)), base.betas[:len(parts)])
+        start_z = model.seed_frames(seed)[0].joints[:, -1, 0, 2]
+        motion = model.rollout(seed, "seated", n_prim, generator=torch.Generator().manual_seed(0))
+        dz = (motion.joints[:, :, 0, 2] - start_z[:, None]).numpy() * 100
+        out[f"{100 * shift:+.0f}cm"] = {"seeds": len(parts), "mean_change_cm": float(dz.mean()),
+                                         "mean_abs_change_cm": float(np.abs(dz).mean()),
+                                         "final_change_cm": float(dz[:, -FPS:].mean())}
+    return out
+
+
 def _report_module():
     """benchmarks/ lives beside core/ in the repository, not in the installed package."""
     if str(REPO_ROOT) not in sys.path:
@@ -378,6 +416,13 @@ def markdown_report(results: dict) -> str:
         lines.append(f"Walking-style classifier ({sc['styles']} styles, chance {sc['chance']:.2f}): "
                      f"{sc['real_val_accuracy']:.3f} on real validation walks, {sc['generated_accuracy']:.3f} on "
                      f"generated walks with the style requested.")
+    seats = results.get("seat_heights", {})
+    held = [(k, v) for k, v in seats.items() if isinstance(v, dict)]
+    if held:
+        lines.append(f"Seated rollouts ({seats['seconds']:.0f} s, {seats['seeds']} seeds from {seats['seed_from']}) from seeds moved "
+                     "to other seat heights, pelvis height change from the seed (mean / mean absolute / last second, cm): "
+                     + "; ".join(f"seat {k}: {v['mean_change_cm']:+.1f} / {v['mean_abs_change_cm']:.1f} / "
+                                 f"{v['final_change_cm']:+.1f}" for k, v in held) + ".")
     lines.append(f"Evaluation took {results['eval_seconds'] / 60:.1f} min.")
     return "\n".join(lines)
 

@@ -22,8 +22,9 @@ from torch import nn
 
 from core.motion.label_classifier import WINDOW, clip_windows, window_feature_tensor
 
-# Motion types the guidance asks for from any seed: locomotion a body can switch to at once.
-# Sitting and lying need a seat or a bed; the interaction policy asks for those in context.
+# Motion types the guidance asks for, from seeds of these types only: locomotion, which a
+# standing body can switch to at once. Sitting and lying need a seat or a bed, and getting out
+# of them is a transition of its own; the interaction policy asks for those in context.
 GUIDED_LABELS = ("idle", "walk", "turn_left", "turn_right", "side_step", "walk_back")
 NO_STYLE = "none"
 
@@ -45,7 +46,8 @@ class WindowClassifier(nn.Module):
 def fit_classifier(x: torch.Tensor, y: torch.Tensor, n_classes: int, seed: int, steps: int = 1500) -> WindowClassifier:
     """Class-balanced cross-entropy, full batch, Adam; frozen afterwards."""
     torch.manual_seed(seed)
-    clf = WindowClassifier(x.mean(0), x.std(0) + 1e-4, n_classes)
+    # a floor on the spread: a feature nearly constant in the data must not blow up on new motion
+    clf = WindowClassifier(x.mean(0), x.std(0).clamp_min(1e-2), n_classes)
     counts = torch.bincount(y, minlength=n_classes).float().clamp_min(1.0)
     weight = (1.0 / counts) / (1.0 / counts).mean()
     opt = torch.optim.Adam(clf.parameters(), lr=3e-3, weight_decay=1e-4)

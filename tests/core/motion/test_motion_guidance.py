@@ -66,3 +66,24 @@ def test_requests_ask_for_locomotion_and_style_only_when_walking(guidance):
     walking = labels == LABELS.index("walk")
     assert set(styles[walking].tolist()) == {STYLES.index("brisk"), STYLES.index("slow")}
     assert set(styles[~walking].tolist()) == {len(STYLES)}
+
+
+def test_rollout_training_step_with_guidance(tmp_path):
+    """A rollout fine-tuning step with guided rows: both cross-entropies are recorded and finite."""
+    from core.motion.train import Trainer, parse_args
+    from core.motion.windows import build_window_set
+    from tests.core.motion.test_motion_primitive_api import LABELS as API_LABELS, STYLES as API_STYLES, synthetic_clip
+
+    torch.set_num_threads(1)
+    clips = [synthetic_clip(frames=80, style="old"), synthetic_clip(name="b", frames=80, heading=-0.5, style="old"),
+             synthetic_clip(name="c", frames=80, heading=1.0)]
+    data = build_window_set(clips, API_STYLES, API_LABELS, time_warp=False, progress=False)
+    args = parse_args(["--out", str(tmp_path / "m.pt"), "--single-iters", "0", "--rollout-iters", "1",
+                       "--rollout-primitives", "3", "--batch", "16", "--guidance-share", "0.5",
+                       "--label-guidance-weight", "0.3", "--style-guidance-weight", "0.3"])
+    trainer = Trainer(args, data, API_LABELS, API_STYLES)
+    trainer.guidance = Guidance.build(clips, API_LABELS, API_STYLES, seed=0, steps=50)
+    record = trainer.train_step()
+    assert record["stage"] == 2
+    for key in ("total", "joint_m", "label_ce", "style_ce"):
+        assert key in record and np.isfinite(record[key]) and record[key] >= 0.0
