@@ -22,10 +22,13 @@ from torch import nn
 
 from core.motion.label_classifier import WINDOW, clip_windows, window_feature_tensor
 
-# Motion types the guidance asks for, from seeds of these types only: locomotion, which a
-# standing body can switch to at once. Sitting and lying need a seat or a bed, and getting out
-# of them is a transition of its own; the interaction policy asks for those in context.
+# What guidance asks for, by the seed's own type. A standing body may be asked for any kind of
+# locomotion, which it can switch to at once. A seated or lying body is asked to stay so:
+# a decoder fed its own frames for a minute drifts out of a pose it saw for seconds, and
+# getting up is a transition of its own (stand_up, get_up), asked for in context. Seeds in
+# the middle of a transition are not guided.
 GUIDED_LABELS = ("idle", "walk", "turn_left", "turn_right", "side_step", "walk_back")
+HELD_LABELS = ("seated", "lying")
 NO_STYLE = "none"
 
 
@@ -65,7 +68,8 @@ def fit_classifier(x: torch.Tensor, y: torch.Tensor, n_classes: int, seed: int, 
 class Guidance:
     label_classifier: WindowClassifier     # over all model labels
     style_classifier: WindowClassifier     # over `style_classes`, trained on walking windows
-    guided_labels: torch.Tensor            # model label indices a guided rollout may ask for
+    guided_labels: torch.Tensor            # model label indices a standing seed may be asked for
+    held_labels: torch.Tensor              # model label indices a seed of that label is asked to keep
     style_classes: torch.Tensor            # model style index of each style class
     walk: int                              # model label index of walking
     label_accuracy: float                  # on the training windows (a sanity number)
@@ -93,16 +97,23 @@ class Guidance:
             label_acc = float((label_clf(x).argmax(1) == y).float().mean())
             style_acc = float((style_clf(x_s).argmax(1) == y_s).float().mean())
         guided = torch.tensor([labels.index(n) for n in GUIDED_LABELS if n in labels])
-        return cls(label_clf, style_clf, guided, torch.tensor([styles.index(s) for s in style_names]), walk,
+        held = torch.tensor([labels.index(n) for n in HELD_LABELS if n in labels], dtype=torch.long)
+        return cls(label_clf, style_clf, guided, held, torch.tensor([styles.index(s) for s in style_names]), walk,
                    label_acc, style_acc)
 
-    def requests(self, batch: int, n_styles_any: int, generator: torch.Generator) -> tuple[torch.Tensor, torch.Tensor]:
-        """Random requested labels (B,) among the guided ones and styles (B,): a random style for
-        walking, "any" (index n_styles_any) otherwise."""
+    def requests(self, seed_labels: torch.Tensor, n_styles_any: int,
+                 generator: torch.Generator) -> tuple[torch.Tensor, torch.Tensor, torch.Tensor]:
+        """What to ask of rollouts from seeds whose last frame has `seed_labels` (B,): requested
+        labels (B,), styles (B,) (a random style for walking, "any" = n_styles_any otherwise) and
+        which rows have a request at all (B,) bool."""
+        batch = len(seed_labels)
         labels = self.guided_labels[torch.randint(len(self.guided_labels), (batch,), generator=generator)]
+        standing = torch.isin(seed_labels, self.guided_labels)
+        held = torch.isin(seed_labels, self.held_labels)
+        labels = torch.where(held, seed_labels, labels)
         styles = self.style_classes[torch.randint(len(self.style_classes), (batch,), generator=generator)]
         styles = torch.where(labels == self.walk, styles, torch.full_like(styles, n_styles_any))
-        return labels, styles
+        return labels, styles, standing | held
 
     def losses(self, joints: torch.Tensor, labels: torch.Tensor, styles: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:
         """Cross-entropies of the last second of world joints (B, T >= WINDOW, 22, 3) against the
@@ -118,4 +129,4 @@ class Guidance:
         return label_ce, style_ce
 
 
-__all__ = ["GUIDED_LABELS", "Guidance", "WindowClassifier", "fit_classifier"]
+__all__ = ["GUIDED_LABELS", "HELD_LABELS", "Guidance", "WindowClassifier", "fit_classifier"]

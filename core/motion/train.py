@@ -305,11 +305,9 @@ class Trainer:
         # rows asked for a random motion type and style, judged by the guidance classifiers
         guided = torch.zeros_like(prior)
         if stage == 2 and self.guidance is not None:
-            # only standing seeds: a body on a chair asked to walk must stand up first, which is
-            # the stand_up label's business, not something to learn in one second
-            standing = torch.isin(frame_labels[:, c.n_seed - 1], self.guidance.guided_labels)
-            guided = (torch.rand(len(betas), generator=self.generator) < self.args.guidance_share) & standing
-            wanted_labels, wanted_styles = self.guidance.requests(len(betas), c.n_styles, self.generator)
+            wanted_labels, wanted_styles, askable = self.guidance.requests(frame_labels[:, c.n_seed - 1],
+                                                                           c.n_styles, self.generator)
+            guided = (torch.rand(len(betas), generator=self.generator) < self.args.guidance_share) & askable
             styles = torch.where(guided, wanted_styles, styles)
             prior = prior | guided
         if bool(prior.all()):   # keep one row with a target, so the reconstruction terms exist

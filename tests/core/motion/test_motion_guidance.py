@@ -59,13 +59,27 @@ def test_style_loss_is_zero_without_a_style_request(guidance):
     assert float(style_ce) == 0.0 and float(label_ce) > 0.0
 
 
-def test_requests_ask_for_locomotion_and_style_only_when_walking(guidance):
-    labels, styles = guidance.requests(500, len(STYLES), torch.Generator().manual_seed(0))
-    names = {LABELS[i] for i in labels.tolist()}
+def test_requests_follow_the_seed(guidance):
+    walk, sit = LABELS.index("walk"), LABELS.index("sit_down")
+    seeds = torch.tensor([walk] * 400 + [sit] * 50)
+    labels, styles, asked = guidance.requests(seeds, len(STYLES), torch.Generator().manual_seed(0))
+    assert asked[:400].all() and not asked[400:].any()   # a seed mid-transition gets no request
+    names = {LABELS[i] for i in labels[:400].tolist()}
     assert names == {"idle", "walk", "turn_left", "turn_right", "side_step", "walk_back"}
-    walking = labels == LABELS.index("walk")
-    assert set(styles[walking].tolist()) == {STYLES.index("brisk"), STYLES.index("slow")}
-    assert set(styles[~walking].tolist()) == {len(STYLES)}
+    walking = labels[:400] == walk
+    assert set(styles[:400][walking].tolist()) == {STYLES.index("brisk"), STYLES.index("slow")}
+    assert set(styles[:400][~walking].tolist()) == {len(STYLES)}
+
+
+def test_seated_and_lying_seeds_are_asked_to_stay():
+    labels = LABELS + ("seated", "lying")
+    walk = labels.index("walk")
+    clips = [_walk_clip(1.5, "brisk", walk, seed=1), _walk_clip(0.7, "slow", walk, seed=2),
+             _walk_clip(0.0, "none", labels.index("seated"), seed=3), _walk_clip(0.0, "none", labels.index("lying"), seed=4)]
+    g = Guidance.build(clips, labels, STYLES, seed=0, steps=50)
+    seeds = torch.tensor([labels.index("seated"), labels.index("lying")] * 10)
+    wanted, styles, asked = g.requests(seeds, len(STYLES), torch.Generator().manual_seed(1))
+    assert asked.all() and torch.equal(wanted, seeds) and (styles == len(STYLES)).all()
 
 
 def test_rollout_training_step_with_guidance(tmp_path):
