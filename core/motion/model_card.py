@@ -95,6 +95,8 @@ def _stages_section(meta: dict) -> list[str]:
         if g.get("label_weight") or g.get("style_weight"):
             extra += (f"; classifier guidance (core.motion.guidance): type {g['label_weight']}, style "
                       f"{g['style_weight']} on {g['share']} of each rollout batch")
+        if st.get("seat_heights"):
+            extra += "; sitting clips also on seats 6 cm lower and higher (core.motion.seat_height)"
         lines.append(f"  - Stage {i}: `{st.get('command')}` (seed {st.get('seed')}, {st.get('iterations')} "
                      f"iterations, {st.get('training_minutes')} min{extra})")
     return lines
@@ -130,8 +132,12 @@ def write_card(weights: Path) -> Path:
                      f"{meta.get('planned_iterations')}**; `--resume` with the same command continues from the checkpoint.")
     lines += [""] + _metrics_section(ev) + ["",
               "## Limits", "",
-              "- Sitting and lying come from a few CMU clips (mirrored and time-warped): fewer poses and seat "
-              "heights than locomotion; expect less variety there. The corpus has no `lie_down` frames.",
+              "- Sitting and lying come from a few CMU clips (mirrored, time-warped, sitting also replayed on "
+              "seats 6 cm lower and higher): fewer poses than locomotion; expect less variety there. The corpus "
+              "has no `lie_down` frames and lying is on the floor only: lying rollouts get up, so lying is not "
+              "usable from this model.",
+              "- Rollouts lock planted feet by default (core.motion.foot_lock); `foot_lock=False` gives the "
+              "decoder's frames, whose feet creep (numbers above).",
               "- Hands, face and scene awareness are not modelled: the model knows only the body.", ""]
     out = weights.with_suffix(".md")
     out.write_text("\n".join(lines))

@@ -438,9 +438,11 @@ def main(argv=None) -> int:
             "threads": args.threads, "complete": complete, "planned_iterations": trainer.total_iters,
             "final_losses": {k: v for k, v in trainer.history[-1].items()}}
     if trainer.init_meta:
-        meta["stages"] = [{"command": trainer.init_meta.get("training_command"),
-                           "iterations": trainer.init_meta.get("iterations"),
-                           "training_minutes": earlier_minutes, "seed": trainer.init_meta.get("seed")},
+        # weights that were themselves fine-tuned keep their own list of stages
+        earlier_stages = trainer.init_meta.get("stages") or [
+            {"command": trainer.init_meta.get("training_command"), "iterations": trainer.init_meta.get("iterations"),
+             "training_minutes": earlier_minutes, "seed": trainer.init_meta.get("seed")}]
+        meta["stages"] = list(earlier_stages) + [
                           {"command": trainer.commands[-1], "iterations": trainer.iteration,
                            "training_minutes": round(trainer.elapsed / 60, 1), "seed": args.seed,
                            "loss_weights": vars(trainer.weights) if hasattr(trainer.weights, "__dict__") else None,
