@@ -67,7 +67,8 @@ def fit_classifier(x: torch.Tensor, y: torch.Tensor, n_classes: int, seed: int, 
 @dataclass
 class Guidance:
     label_classifier: WindowClassifier     # over all model labels
-    style_classifier: WindowClassifier     # over `style_classes`, trained on walking windows
+    style_classifier: WindowClassifier | None   # over `style_classes`, trained on walking windows
+                                                # (None: no styled walking in the data, e.g. CMU only)
     guided_labels: torch.Tensor            # model label indices a standing seed may be asked for
     held_labels: torch.Tensor              # model label indices a seed of that label is asked to keep
     style_classes: torch.Tensor            # model style index of each style class
@@ -91,15 +92,23 @@ class Guidance:
                 sx.append(features[keep]); sy.append(torch.full((int(keep.sum()),), style_names.index(clip.style)))
         x, y = torch.cat(xs), torch.cat(ys)
         label_clf = fit_classifier(x, y, len(labels), seed, steps)
-        x_s, y_s = torch.cat(sx), torch.cat(sy)
-        style_clf = fit_classifier(x_s, y_s, len(style_names), seed + 1, steps)
+        style_clf, style_acc = None, float("nan")
+        if sx:
+            x_s, y_s = torch.cat(sx), torch.cat(sy)
+            present = sorted(set(y_s.tolist()))   # styles with walking windows in this data
+            style_names = [style_names[i] for i in present]
+            y_s = torch.as_tensor([present.index(v) for v in y_s.tolist()])
+            style_clf = fit_classifier(x_s, y_s, len(style_names), seed + 1, steps)
+            with torch.no_grad():
+                style_acc = float((style_clf(x_s).argmax(1) == y_s).float().mean())
+        else:
+            style_names = []
         with torch.no_grad():
             label_acc = float((label_clf(x).argmax(1) == y).float().mean())
-            style_acc = float((style_clf(x_s).argmax(1) == y_s).float().mean())
         guided = torch.tensor([labels.index(n) for n in GUIDED_LABELS if n in labels])
         held = torch.tensor([labels.index(n) for n in HELD_LABELS if n in labels], dtype=torch.long)
-        return cls(label_clf, style_clf, guided, held, torch.tensor([styles.index(s) for s in style_names]), walk,
-                   label_acc, style_acc)
+        return cls(label_clf, style_clf, guided, held,
+                   torch.tensor([styles.index(s) for s in style_names], dtype=torch.long), walk, label_acc, style_acc)
 
     def requests(self, seed_labels: torch.Tensor, n_styles_any: int,
                  generator: torch.Generator) -> tuple[torch.Tensor, torch.Tensor, torch.Tensor]:
@@ -111,8 +120,10 @@ class Guidance:
         standing = torch.isin(seed_labels, self.guided_labels)
         held = torch.isin(seed_labels, self.held_labels)
         labels = torch.where(held, seed_labels, labels)
-        styles = self.style_classes[torch.randint(len(self.style_classes), (batch,), generator=generator)]
-        styles = torch.where(labels == self.walk, styles, torch.full_like(styles, n_styles_any))
+        styles = torch.full_like(labels, n_styles_any)
+        if len(self.style_classes):
+            pick = self.style_classes[torch.randint(len(self.style_classes), (batch,), generator=generator)]
+            styles = torch.where(labels == self.walk, pick, styles)
         return labels, styles, standing | held
 
     def losses(self, joints: torch.Tensor, labels: torch.Tensor, styles: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:
@@ -122,7 +133,7 @@ class Guidance:
         label_ce = nn.functional.cross_entropy(self.label_classifier(features), labels)
         match = styles[:, None] == self.style_classes[None]
         styled = match.any(1)
-        if not bool(styled.any()):
+        if self.style_classifier is None or not bool(styled.any()):
             return label_ce, joints.new_zeros(())
         target = match[styled].float().argmax(1)
         style_ce = nn.functional.cross_entropy(self.style_classifier(features[styled]), target)

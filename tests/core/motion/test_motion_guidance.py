@@ -101,3 +101,15 @@ def test_rollout_training_step_with_guidance(tmp_path):
     assert record["stage"] == 2
     for key in ("total", "joint_m", "label_ce", "style_ce"):
         assert key in record and np.isfinite(record[key]) and record[key] >= 0.0
+
+
+def test_data_without_styled_walking_guides_the_type_only():
+    walk = LABELS.index("walk")
+    clips = [_walk_clip(1.2, "none", walk, seed=1), _walk_clip(0.0, "none", LABELS.index("idle"), seed=2)]
+    g = Guidance.build(clips, LABELS, STYLES, seed=0, steps=50)
+    assert g.style_classifier is None and len(g.style_classes) == 0
+    wanted, styles, asked = g.requests(torch.tensor([walk] * 20), len(STYLES), torch.Generator().manual_seed(0))
+    assert (styles == len(STYLES)).all() and asked.all()
+    joints = torch.tensor(clips[0].joints[None, :30], dtype=torch.float32)
+    label_ce, style_ce = g.losses(joints, torch.tensor([walk]), torch.tensor([len(STYLES)]))
+    assert float(style_ce) == 0.0 and torch.isfinite(label_ce)
