@@ -13,6 +13,7 @@ import torch
 from core.motion.canonical import heading_frame, points_to_canonical
 
 WINDOW = 30  # frames (1 s at 30 fps)
+SPEED_STEP = 5  # frames
 
 
 def window_features(joints: np.ndarray) -> np.ndarray:
@@ -28,7 +29,9 @@ def window_feature_tensor(j: torch.Tensor) -> torch.Tensor:
     pelvis = c[:, :, 0]
     forward = heading_frame(c[:, -1])[0][:, :, 1]  # final facing in the first frame's axes
     turn = torch.atan2(-forward[:, 0], forward[:, 1])
-    speed = (c[:, 1:] - c[:, :-1]).norm(dim=-1) * 30.0
+    # speeds over a sixth of a second: a limb that trembles from frame to frame does not move
+    # faster by this measure, so neither this classifier nor the guidance rewards trembling
+    speed = (c[:, SPEED_STEP:] - c[:, :-SPEED_STEP]).norm(dim=-1) * (30.0 / SPEED_STEP)
     rel = c - pelvis[:, :, None]
     feats = [pelvis[:, :, 2].mean(1, keepdim=True), pelvis[:, :, 2].std(1, keepdim=True),
              pelvis[:, -1, :2] - pelvis[:, 0, :2], (pelvis[:, -1, 2] - pelvis[:, 0, 2])[:, None],

@@ -136,6 +136,22 @@ def lowest_foot_loss(joints: torch.Tensor, tolerance: float = LOWEST_FOOT_TOLERA
     return torch.relu(feet.min(dim=-1).values.abs() - tolerance).mean()
 
 
+# Mean joint acceleration of a rollout may exceed that of the real data by this factor before
+# excess_acceleration_loss acts: a style or a turn is allowed to be livelier than the average.
+ACCELERATION_MARGIN = 1.25
+
+
+def excess_acceleration_loss(joints: torch.Tensor, reference: torch.Tensor, margin: float = ACCELERATION_MARGIN,
+                             fps: float = FPS) -> torch.Tensor:
+    """How far each rollout's (B, T, J, 3) mean joint acceleration lies above `margin` times the
+    real data's (reference (J,), m/s²), averaged over joints and rollouts, m/s².
+
+    Rollouts decoded from the prior with nothing to reconstruct can please a classifier by
+    trembling (a jittering wrist raises every speed statistic at no cost); real people do not."""
+    accel = (joints[:, 2:] - 2 * joints[:, 1:-1] + joints[:, :-2]).norm(dim=-1).mean(1) * fps ** 2  # (B, J)
+    return torch.relu(accel - margin * reference.to(accel)).mean()
+
+
 def physical_losses(joints: torch.Tensor, weights: LossWeights) -> dict[str, torch.Tensor]:
     """The target-free terms on a motion (B, T, 22, 3): the model's own seed frames followed by the
     frames it generated, so the seam between primitives is part of what is measured."""

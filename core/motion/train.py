@@ -35,7 +35,7 @@ from core.errors import InputError
 from core.motion.canonical import heading_frame
 from core.motion.features import BodyFrames, Normaliser, frames_to_features
 from core.motion.generator import MotionPrimitiveModel
-from core.motion.losses import LossWeights, physical_losses, primitive_losses
+from core.motion.losses import FPS as FPS_TRAIN, LossWeights, excess_acceleration_loss, physical_losses, primitive_losses
 from core.motion.model import ModelConfig
 from core.motion.primitive import MotionPrimitiveNet
 from core.motion.windows import WindowSet, balanced_weights, build_window_set
@@ -84,6 +84,8 @@ def parse_args(argv=None):
                    help="cross-entropy of a classifier of the requested motion type on 1 s of rollout (core.motion.guidance)")
     p.add_argument("--style-guidance-weight", type=float, default=0.0,
                    help="the same for the requested walking style")
+    p.add_argument("--accel-weight", type=float, default=0.0,
+                   help="rows decoded from the prior: mean joint acceleration above 1.25x the data's (m/s²)")
     p.add_argument("--guidance-share", type=float, default=0.25,
                    help="share of each rollout batch asked for a random type and style from a real seed (prior z)")
     p.add_argument("--max-minutes", type=float, default=85.0,
@@ -195,6 +197,15 @@ def plot_losses(history: list[dict], path: Path, title: str) -> None:
     plt.close(fig)
 
 
+def data_acceleration(data: WindowSet) -> torch.Tensor:
+    """Mean acceleration per joint (22,) in m/s² over every frame of the training clips
+    (second differences that would cross from one clip into the next left out)."""
+    same = (data.clip_of_frame[2:] == data.clip_of_frame[:-2])
+    j = data.joints
+    accel = (j[2:] - 2 * j[1:-1] + j[:-2]).norm(dim=-1) * FPS_TRAIN ** 2
+    return accel[same].mean(0)
+
+
 def rows(frames: BodyFrames, keep: torch.Tensor) -> BodyFrames:
     """The batch rows of `frames` where `keep` (B,) is true."""
     if bool(keep.all()):
@@ -235,6 +246,7 @@ class Trainer:
                                for s, st in self.starts.items()}
         self.lengths = lengths
         self.guidance = None   # core.motion.guidance.Guidance, set by main() when asked for
+        self.reference_accel = data_acceleration(data) if args.accel_weight > 0 else None
 
     # -------------------------------------------------------------- state
     def init_from(self, path: Path) -> None:
@@ -342,6 +354,10 @@ class Trainer:
             # to recover from its own errors in long rollouts
             current = BodyFrames.cat([current, result.future_world]).slice(slice(-c.n_seed, None))
             generated.append(result.future_world.joints)
+        if self.reference_accel is not None and prior.any():
+            excess = excess_acceleration_loss(torch.cat(generated, 1)[prior], self.reference_accel)
+            totals["excess_accel"] = excess
+            totals["total"] = totals["total"] + self.args.accel_weight * excess
         if guided.any():
             label_ce, style_ce = self.guidance.losses(torch.cat(generated, 1)[guided], wanted_labels[guided],
                                                       styles[guided])
@@ -447,6 +463,7 @@ def main(argv=None) -> int:
                            "training_minutes": round(trainer.elapsed / 60, 1), "seed": args.seed,
                            "loss_weights": vars(trainer.weights) if hasattr(trainer.weights, "__dict__") else None,
                            "prior_share": args.prior_share, "seat_heights": args.seat_heights,
+                           "accel_weight": args.accel_weight,
                            "guidance": {"label_weight": args.label_guidance_weight,
                                         "style_weight": args.style_guidance_weight,
                                         "share": args.guidance_share}}]

@@ -117,3 +117,19 @@ def test_contact_skate_counts_only_the_metric_contact_pairs():
     assert joints.grad[0, -1, FOOT_JOINTS[0], 0] > 0  # descent pulls the last frame back
     total = physical_losses(feet_motion([0.002] * 4), LossWeights(contact_skate=100))
     assert abs(float(total["total"]) - 100 * float(slide)) < 1e-3
+
+
+def test_excess_acceleration_costs_trembling_not_smooth_motion():
+    from core.motion.losses import excess_acceleration_loss
+    reference = torch.full((22,), 5.0)   # m/s²
+    t = torch.arange(40, dtype=torch.float32) / 30.0
+    smooth = torch.zeros(2, 40, 22, 3)
+    smooth[..., 1] = (1.2 * t)[None, :, None]                      # walking pace, no acceleration
+    smooth[..., 2] = 0.02 * torch.sin(2 * torch.pi * 2 * t)[None, :, None]   # 2 Hz bob: ~3 m/s² at most
+    assert float(excess_acceleration_loss(smooth, reference)) == 0.0
+    trembling = smooth.clone()
+    trembling[..., 0] += 0.01 * (-1.0) ** torch.arange(40)[None, :, None]     # ±1 cm every frame: ~36 m/s²
+    excess = excess_acceleration_loss(trembling.requires_grad_(True), reference)
+    assert float(excess) > 20.0
+    excess.backward()
+    assert torch.isfinite(trembling.grad).all() and float(trembling.grad.abs().sum()) > 0
