@@ -113,3 +113,14 @@ def test_data_without_styled_walking_guides_the_type_only():
     joints = torch.tensor(clips[0].joints[None, :30], dtype=torch.float32)
     label_ce, style_ce = g.losses(joints, torch.tensor([walk]), torch.tensor([len(STYLES)]))
     assert float(style_ce) == 0.0 and torch.isfinite(label_ce)
+
+
+def test_window_speeds_ignore_trembling():
+    """A limb trembling by ±1 cm every frame must not look like a faster walk to the classifiers."""
+    from core.motion.label_classifier import window_features
+    clip = _walk_clip(1.2, "brisk", LABELS.index("walk"), frames=30, seed=5)
+    trembling = clip.joints.copy()
+    trembling[:, 20:22, 0] += 0.01 * (-1.0) ** np.arange(30)[:, None]   # both wrists
+    a, b = window_features(clip.joints[None]), window_features(trembling[None])
+    frame_speed_gain = 0.02 * 30   # what a frame-to-frame speed would add: 0.6 m/s
+    assert np.abs(a - b).max() < 0.1 * frame_speed_gain
