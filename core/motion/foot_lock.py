@@ -66,15 +66,14 @@ def split_drifting_runs(track: np.ndarray, flags: np.ndarray, distance: float = 
     (track (T, 3)) has moved `distance` from the start of its piece, leaving `gap` free frames."""
     flags = flags.astype(bool).copy()
     for start, stop in contact_runs(flags, min_length=1):
-        anchor = track[start, :2]
-        t = start + 1
-        while t < stop:
-            if np.linalg.norm(track[t, :2] - anchor) > distance:
-                flags[t:min(t + gap, stop)] = False
-                t += gap
-                if t < stop:
-                    anchor = track[t, :2]
-            t += 1
+        anchor = start
+        while anchor < stop:
+            far = np.flatnonzero(np.linalg.norm(track[anchor + 1:stop, :2] - track[anchor, :2], axis=-1) > distance)
+            if not far.size:
+                break
+            cut = anchor + 1 + int(far[0])
+            flags[cut:min(cut + gap, stop)] = False
+            anchor = cut + gap
     return flags
 
 

@@ -95,6 +95,9 @@ def _stages_section(meta: dict) -> list[str]:
         if g.get("label_weight") or g.get("style_weight"):
             extra += (f"; classifier guidance (core.motion.guidance): type {g['label_weight']}, style "
                       f"{g['style_weight']} on {g['share']} of each rollout batch")
+        if st.get("accel_weight"):
+            extra += (f"; excess joint acceleration of prior-z rows weighted {st['accel_weight']} "
+                      "(core.motion.losses.excess_acceleration_loss)")
         if st.get("seat_heights"):
             extra += "; sitting clips also on seats 6 cm lower and higher (core.motion.seat_height)"
         lines.append(f"  - Stage {i}: `{st.get('command')}` (seed {st.get('seed')}, {st.get('iterations')} "
