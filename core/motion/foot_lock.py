@@ -23,18 +23,18 @@ import numpy as np
 from core.body import rotations as rot
 from core.body.forward_kinematics import forward_kinematics
 from core.body.model import BodyModel
-from core.body.skeleton import BODY_JOINT_NAMES
+from core.body.skeleton import BODY_JOINT_NAMES, BODY_PARENTS
 from core.errors import InputError
 from core.metrics.motion_quality import FOOT_JOINTS, detect_foot_contacts
 from core.mocap.feet import FOOT_INDICES, contact_runs, floor_lift, foot_goals, planted_heights, reach_drop, solve_legs
-from core.mocap.retarget import J, _shortest_arc, global_to_parameters
+from core.mocap.retarget import J, _shortest_arc
 from core.mocap.source import CONTACT_HEIGHT_M, CONTACT_SPEED_MS
 
 # A planted foot of the decoder can creep slowly for seconds (a seated or standing body
 # shuffling); pinning such a run at one point would tear the foot away from the leg. A run is
 # cut where the foot has moved this far from where it was put down, and the foot moves to its
 # next pin over a few free frames, like a small re-placement step.
-REPLANT_DISTANCE_M = 0.025
+REPLANT_DISTANCE_M = 0.06  # a pin at most ~3 cm from where the decoder had the foot
 REPLANT_FRAMES = 4
 # Mocap contacts are feet on the floor; a decoded "still and low" foot may be a raised heel.
 # Feet within this height of planted are set down, higher ones only lowered by it.
@@ -42,6 +42,7 @@ LIFT_TOLERANCE_M = 0.02
 FADE_IN_FRAMES = 5
 
 LEG_CHAINS = {side: tuple(J[f"{side}_{j}"] for j in ("hip", "knee", "ankle", "foot")) for side in ("left", "right")}
+LEG_JOINTS = [j for chain in LEG_CHAINS.values() for j in chain[:3]]   # the joints the lock rotates
 
 
 @dataclass
@@ -54,10 +55,12 @@ class LockedMotion:
     contacts: np.ndarray     # (T, 4) bool
 
 
-def find_contacts(joints: np.ndarray, planted: np.ndarray, fps: float) -> np.ndarray:
-    """Foot contacts (T, 4) of a motion by the rule the training clips were cleaned with."""
+def find_contacts(joints: np.ndarray, fps: float) -> np.ndarray:
+    """Foot contacts (T, 4) of a motion by the rule the training clips were cleaned with (each
+    foot joint's floor is a low percentile of its own height: a decoded foot that hovers a
+    little is still a planted foot, and is then set down)."""
     return detect_foot_contacts(joints, fps, BODY_JOINT_NAMES, FOOT_JOINTS, height_threshold=CONTACT_HEIGHT_M,
-                                speed_threshold=CONTACT_SPEED_MS, floor=planted)
+                                speed_threshold=CONTACT_SPEED_MS)
 
 
 def split_drifting_runs(track: np.ndarray, flags: np.ndarray, distance: float = REPLANT_DISTANCE_M,
@@ -95,6 +98,16 @@ def leg_rotations(glob: np.ndarray, before: np.ndarray, after: np.ndarray) -> np
     return glob
 
 
+def with_leg_rotations(pose_body: np.ndarray, glob: np.ndarray) -> np.ndarray:
+    """pose_body (T, 63) with the local rotations of the hips, knees and ankles taken from the
+    global rotations glob (T, 22, 3, 3); every other joint keeps its parameters untouched."""
+    pose = pose_body.reshape(-1, 21, 3).copy()
+    parents = np.asarray(BODY_PARENTS)[LEG_JOINTS]
+    local = np.swapaxes(glob[:, parents], -1, -2) @ glob[:, LEG_JOINTS]
+    pose[:, np.asarray(LEG_JOINTS) - 1] = rot.matrix_to_axis_angle(local)
+    return pose.reshape(pose_body.shape)
+
+
 def lock_feet(trans, root_orient, pose_body, betas, fps: float = 30.0, body: BodyModel | None = None,
               context: int = 0) -> LockedMotion:
     """Foot-locked copy of one body's motion: trans (T, 3), root_orient (T, 3), pose_body (T, 63)
@@ -122,7 +135,7 @@ def lock_feet(trans, root_orient, pose_body, betas, fps: float = 30.0, body: Bod
                             np.zeros((n - context, 4), dtype=bool))
     rest = body.rest_joints(betas)[:22]
     planted = planted_heights(body, betas)
-    contacts = find_contacts(joints, planted, fps)
+    contacts = find_contacts(joints, fps)
     for k, joint in enumerate(FOOT_INDICES):
         contacts[:, k] = split_drifting_runs(joints[:, joint], contacts[:, k])
     anchor = context - 1 if context else None
@@ -135,13 +148,13 @@ def lock_feet(trans, root_orient, pose_body, betas, fps: float = 30.0, body: Bod
     joints[..., 2] -= drop[:, None]
     solved = solve_legs(joints, goals, rest)
     glob = leg_rotations(np.asarray(kin.rotations), joints, solved)
-    root_orient, pose_body = global_to_parameters(glob)
+    pose_body = with_leg_rotations(pose_body, glob)
     joints = np.asarray(forward_kinematics(body, root_orient, pose_body, trans, betas).positions)
     lift = fade * floor_lift(joints, planted)
     trans[:, 2] += lift
     joints[..., 2] += lift[:, None]
     keep = slice(context, None)
-    return LockedMotion(trans[keep], root_orient[keep], pose_body[keep], joints[keep], contacts[keep])
+    return LockedMotion(trans[keep], root_orient[keep].copy(), pose_body[keep], joints[keep], contacts[keep])
 
 
-__all__ = ["LockedMotion", "find_contacts", "leg_rotations", "lock_feet", "split_drifting_runs"]
+__all__ = ["LockedMotion", "find_contacts", "leg_rotations", "lock_feet", "split_drifting_runs", "with_leg_rotations"]
