@@ -94,3 +94,50 @@ def write_contact_sheets(model, rollouts: dict, clips, out_dir: Path, name: str 
         plt.close(fig)
         written.append(path.name)
     return written
+
+
+SHEET_STYLES = ("normal", "old", "exhausted", "happy", "proud")
+
+
+def _real_style_example(clips, label: int, style: str, length: int):
+    return _real_example([c for c in clips if c.style == style], label, length)
+
+
+def write_style_sheet(model, clips, out_dir: Path, name: str = "motion_primitive", seconds: float = 8.0,
+                      styles=SHEET_STYLES, seed: int = 0) -> str | None:
+    """Walks asked for each of `styles` from one and the same seed, next to a real walk of
+    that style; poses from the third second on, after the switch. Writes <name>_styles.png."""
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    if "walk" not in model.labels or "walk" not in model.seed_bank:
+        return None
+    styles = [s for s in styles if s in model.styles]
+    walk = model.labels.index("walk")
+    length = POSES * STEP
+    start = 2 * 30
+    n_primitives = int(np.ceil((start + length) / model.n_future))
+    seed_frames = model.example_seed("walk")
+    rows = []
+    for style in styles:
+        real = _real_style_example(clips, walk, style, length)
+        out = model.rollout(seed_frames, "walk", max(n_primitives, int(seconds * 30 / model.n_future)), style=style,
+                            generator=torch.Generator().manual_seed(seed))
+        rows.append((style, real, out.joints[0].numpy()[start:start + length]))
+    if not rows:
+        return None
+    fig = plt.figure(figsize=(10, 1.3 * 2 * len(rows)))
+    grid = fig.add_gridspec(2 * len(rows), 2, width_ratios=[5, 1])
+    for i, (style, real, gen) in enumerate(rows):
+        if real is not None:
+            _draw_row(fig.add_subplot(grid[2 * i, 0]), fig.add_subplot(grid[2 * i, 1]), real[0],
+                      f"walk, {style}: real ({real[1]})", "tab:blue")
+        _draw_row(fig.add_subplot(grid[2 * i + 1, 0]), fig.add_subplot(grid[2 * i + 1, 1]), gen,
+                  f"walk, {style}: generated from the same seed for every style (poses every 0.5 s from 2 s on)",
+                  "tab:red")
+    fig.tight_layout()
+    path = Path(out_dir) / f"{name}_styles.png"
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fig.savefig(path, dpi=80)
+    plt.close(fig)
+    return path.name

@@ -259,7 +259,11 @@ def evaluate(model: MotionPrimitiveModel, corpus, seconds: float, seeds_per_labe
     results["eval_seconds"] = time.monotonic() - t0
     if images_dir is not None:
         from core.motion.contact_sheet import write_contact_sheets
+        from core.motion.contact_sheet import write_style_sheet
         results["images"] = write_contact_sheets(model, rollouts, val + train, images_dir, sheet_name)
+        style_sheet = write_style_sheet(model, val + train, images_dir, sheet_name)
+        if style_sheet:
+            results["images"].append(style_sheet)
     return to_native(results)
 
 
