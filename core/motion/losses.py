@@ -152,6 +152,16 @@ def excess_acceleration_loss(joints: torch.Tensor, reference: torch.Tensor, marg
     return torch.relu(accel - margin * reference.to(accel)).mean()
 
 
+HOLD_TOLERANCE = 0.03  # m a seated or lying pelvis may rise or sink before held_height_loss acts
+
+
+def held_height_loss(pelvis_z: torch.Tensor, seed_z: torch.Tensor, tolerance: float = HOLD_TOLERANCE) -> torch.Tensor:
+    """Mean distance (m) by which the pelvis height (B, T) of a rollout asked to stay seated or
+    lying leaves its seed's height (B,) by more than `tolerance`: real people sitting or lying
+    shift, but stay on their seat or bed."""
+    return torch.relu((pelvis_z - seed_z[:, None]).abs() - tolerance).mean()
+
+
 def physical_losses(joints: torch.Tensor, weights: LossWeights) -> dict[str, torch.Tensor]:
     """The target-free terms on a motion (B, T, 22, 3): the model's own seed frames followed by the
     frames it generated, so the seam between primitives is part of what is measured."""

@@ -35,7 +35,8 @@ from core.errors import InputError
 from core.motion.canonical import heading_frame
 from core.motion.features import BodyFrames, Normaliser, frames_to_features
 from core.motion.generator import MotionPrimitiveModel
-from core.motion.losses import FPS as FPS_TRAIN, LossWeights, excess_acceleration_loss, physical_losses, primitive_losses
+from core.motion.losses import (FPS as FPS_TRAIN, LossWeights, excess_acceleration_loss, held_height_loss,
+                                physical_losses, primitive_losses)
 from core.motion.model import ModelConfig
 from core.motion.primitive import MotionPrimitiveNet
 from core.motion.windows import WindowSet, balanced_weights, build_window_set
@@ -86,6 +87,8 @@ def parse_args(argv=None):
                    help="the same for the requested walking style")
     p.add_argument("--accel-weight", type=float, default=0.0,
                    help="rows decoded from the prior: mean joint acceleration above 1.25x the data's (m/s²)")
+    p.add_argument("--hold-weight", type=float, default=0.0,
+                   help="guided seated/lying rows: pelvis height more than 3 cm from the seed's (m)")
     p.add_argument("--guidance-share", type=float, default=0.25,
                    help="share of each rollout batch asked for a random type and style from a real seed (prior z)")
     p.add_argument("--max-minutes", type=float, default=85.0,
@@ -358,6 +361,13 @@ class Trainer:
             excess = excess_acceleration_loss(torch.cat(generated, 1)[prior], self.reference_accel)
             totals["excess_accel"] = excess
             totals["total"] = totals["total"] + self.args.accel_weight * excess
+        if self.args.hold_weight > 0 and guided.any():
+            held = guided & torch.isin(frame_labels[:, c.n_seed - 1], self.guidance.held_labels)
+            if held.any():
+                seed_height = frames.pelvis[held, c.n_seed - 1, 2]
+                hold = held_height_loss(torch.cat(generated, 1)[held][..., 0, 2], seed_height)
+                totals["hold"] = hold
+                totals["total"] = totals["total"] + self.args.hold_weight * hold
         if guided.any():
             label_ce, style_ce = self.guidance.losses(torch.cat(generated, 1)[guided], wanted_labels[guided],
                                                       styles[guided])
@@ -463,7 +473,7 @@ def main(argv=None) -> int:
                            "training_minutes": round(trainer.elapsed / 60, 1), "seed": args.seed,
                            "loss_weights": vars(trainer.weights) if hasattr(trainer.weights, "__dict__") else None,
                            "prior_share": args.prior_share, "seat_heights": args.seat_heights,
-                           "accel_weight": args.accel_weight,
+                           "accel_weight": args.accel_weight, "hold_weight": args.hold_weight,
                            "guidance": {"label_weight": args.label_guidance_weight,
                                         "style_weight": args.style_guidance_weight,
                                         "share": args.guidance_share}}]

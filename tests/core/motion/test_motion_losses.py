@@ -133,3 +133,12 @@ def test_excess_acceleration_costs_trembling_not_smooth_motion():
     assert float(excess) > 20.0
     excess.backward()
     assert torch.isfinite(trembling.grad).all() and float(trembling.grad.abs().sum()) > 0
+
+
+def test_held_height_costs_only_leaving_the_seat():
+    from core.motion.losses import held_height_loss
+    seed = torch.tensor([0.45, 0.15])
+    stay = seed[:, None] + 0.02 * torch.sin(torch.linspace(0, 6, 40))[None]   # shifting on the seat
+    assert float(held_height_loss(stay, seed)) == 0.0
+    rise = seed[:, None] + torch.linspace(0, 0.4, 40)[None]                    # getting up
+    assert float(held_height_loss(rise, seed)) > 0.1
