@@ -106,7 +106,7 @@ def triad(rest_primary, rest_secondary, target_primary, target_secondary) -> np.
     return f_target @ np.swapaxes(np.broadcast_to(f_rest, f_target.shape), -1, -2)
 
 
-def _shortest_arc(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+def shortest_arc(a: np.ndarray, b: np.ndarray) -> np.ndarray:
     """Rotation (..., 3, 3) of smallest angle taking direction a onto direction b."""
     a, b = _unit(a), _unit(b)
     axis = np.cross(a, b)
@@ -173,7 +173,7 @@ def analytic_rotations(targets: np.ndarray, rest: np.ndarray) -> np.ndarray:
         hip, knee, ankle, foot = (f"{side}_{j}" for j in ("hip", "knee", "ankle", "foot"))
         g_pelvis = g[:, J["pelvis"]]
         thigh = bone(hip, knee)
-        straight_leg = _shortest_arc(g_pelvis @ rest_bone(hip, knee), thigh) @ g_pelvis @ KNEE_HINGE
+        straight_leg = shortest_arc(g_pelvis @ rest_bone(hip, knee), thigh) @ g_pelvis @ KNEE_HINGE
         knee_axis = _bend_axis(thigh, bone(knee, ankle), straight_leg, rest_bone(hip, knee),
                                rest_bone(knee, ankle), KNEE_HINGE)
         g[:, J[hip]] = triad(rest_bone(hip, knee), KNEE_HINGE, thigh, knee_axis)
@@ -186,7 +186,7 @@ def analytic_rotations(targets: np.ndarray, rest: np.ndarray) -> np.ndarray:
         g_collar = g[:, J[collar]]
         upper = bone(shoulder, elbow)
         hinge = ELBOW_HINGE[side]
-        straight_arm = _shortest_arc(g_collar @ rest_bone(shoulder, elbow), upper) @ g_collar @ hinge
+        straight_arm = shortest_arc(g_collar @ rest_bone(shoulder, elbow), upper) @ g_collar @ hinge
         elbow_axis = _bend_axis(upper, bone(elbow, wrist), straight_arm, rest_bone(shoulder, elbow),
                                 rest_bone(elbow, wrist), hinge)
         g[:, J[shoulder]] = triad(rest_bone(shoulder, elbow), hinge, upper, elbow_axis)

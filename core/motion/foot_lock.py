@@ -4,7 +4,8 @@ The decoder regresses each primitive's frames, and regression leaves the feet cr
 millimetre or two per frame while they should be planted; an animator sees that as skating.
 The training clips went through a contact cleanup after retargeting (core.mocap.feet), and
 generated motion goes through the same one here, so the two are measured alike: contacts are
-found with the same rule (a foot joint near its planted height and slower than 0.3 m/s), each
+found with the same rule (a foot joint within 5 cm of a low percentile of its own height and
+slower than 0.3 m/s), each
 contact run is pinned where the foot was on average (a foot that creeps for seconds is
 re-placed in small steps, and a raised heel stays raised), eased in and out, the body is lowered
 where a pin is out of the leg's reach, and the legs reach the pins by two-bone IK.
@@ -27,7 +28,7 @@ from core.body.skeleton import BODY_JOINT_NAMES, BODY_PARENTS
 from core.errors import InputError
 from core.metrics.motion_quality import FOOT_JOINTS, detect_foot_contacts
 from core.mocap.feet import FOOT_INDICES, contact_runs, floor_lift, foot_goals, planted_heights, reach_drop, solve_legs
-from core.mocap.retarget import J, _shortest_arc
+from core.mocap.retarget import J, shortest_arc
 from core.mocap.source import CONTACT_HEIGHT_M, CONTACT_SPEED_MS
 
 # A planted foot of the decoder can creep slowly for seconds (a seated or standing body
@@ -91,7 +92,7 @@ def leg_rotations(glob: np.ndarray, before: np.ndarray, after: np.ndarray) -> np
         carried = np.broadcast_to(np.eye(3), glob.shape[:1] + (3, 3))  # what the parents' change did
         for joint, child in ((hip, knee), (knee, ankle), (ankle, foot)):
             bone = (carried @ (before[:, child] - before[:, joint])[..., None])[..., 0]
-            turn = _shortest_arc(bone, after[:, child] - after[:, joint]) @ carried
+            turn = shortest_arc(bone, after[:, child] - after[:, joint]) @ carried
             glob[:, joint] = turn @ glob[:, joint]
             carried = turn
         glob[:, foot] = carried @ glob[:, foot]  # the toe joint keeps its local rotation
