@@ -48,7 +48,8 @@ LEG_JOINTS = [j for chain in LEG_CHAINS.values() for j in chain[:3]]   # the joi
 
 @dataclass
 class LockedMotion:
-    """One body's motion (T frames) after foot locking; contacts (T, 4) in FOOT_JOINTS order."""
+    """A motion (T frames, or B bodies of T frames) after foot locking; contacts (..., T, 4) in
+    FOOT_JOINTS order."""
     trans: np.ndarray        # (T, 3)
     root_orient: np.ndarray  # (T, 3)
     pose_body: np.ndarray    # (T, 63)
@@ -111,8 +112,9 @@ def with_leg_rotations(pose_body: np.ndarray, glob: np.ndarray) -> np.ndarray:
 
 def lock_feet(trans, root_orient, pose_body, betas, fps: float = 30.0, body: BodyModel | None = None,
               context: int = 0) -> LockedMotion:
-    """Foot-locked copy of one body's motion: trans (T, 3), root_orient (T, 3), pose_body (T, 63)
-    axis-angle, betas (10,), world coordinates with the floor at z = 0.
+    """Foot-locked copy of a motion: trans (T, 3), root_orient (T, 3), pose_body (T, 63)
+    axis-angle, betas (10,), world coordinates with the floor at z = 0; or a batch of bodies,
+    (B, T, ...) and betas (B, 10), locked in one pass (the result is batched the same way).
 
     The first `context` frames are ones the caller already has (a rollout's seed): a foot planted
     there stays where it is, vertical corrections fade in after them, and only the frames after
@@ -121,41 +123,60 @@ def lock_feet(trans, root_orient, pose_body, betas, fps: float = 30.0, body: Bod
     root_orient = np.asarray(root_orient, dtype=np.float64)
     pose_body = np.asarray(pose_body, dtype=np.float64)
     betas = np.asarray(betas, dtype=np.float64)
-    n = trans.shape[0]
-    if trans.shape != (n, 3) or root_orient.shape != (n, 3) or pose_body.shape != (n, 63):
-        raise InputError(f"lock_feet: expected trans (T, 3), root_orient (T, 3), pose_body (T, 63); got "
-                         f"{trans.shape}, {root_orient.shape}, {pose_body.shape}")
-    body = body or BodyModel.load()
-    kin = forward_kinematics(body, root_orient, pose_body, trans, betas)
-    joints = np.asarray(kin.positions)
+    single = trans.ndim == 2
+    if single:
+        trans, root_orient, pose_body, betas = trans[None], root_orient[None], pose_body[None], betas[None]
+    b, n = trans.shape[:2]
+    if (trans.shape != (b, n, 3) or root_orient.shape != (b, n, 3) or pose_body.shape != (b, n, 63)
+            or betas.shape[0] != b):
+        raise InputError(f"lock_feet: expected trans (T, 3), root_orient (T, 3), pose_body (T, 63), betas (10,) "
+                         f"(or each with a batch in front); got {trans.shape}, {root_orient.shape}, "
+                         f"{pose_body.shape}, {betas.shape}")
     if not 0 <= context < n:
         raise InputError(f"lock_feet: context of {context} frames for a motion of {n}")
+    body = body or BodyModel.load()
+    # forward kinematics of every frame of every body at once (one shared body when all are alike)
+    frame_betas = betas[0] if bool((betas == betas[0]).all()) else np.repeat(betas, n, axis=0)
+    kin = forward_kinematics(body, root_orient.reshape(-1, 3), pose_body.reshape(-1, 63), trans.reshape(-1, 3),
+                             frame_betas)
+    joints = np.asarray(kin.positions).reshape(b, n, 22, 3)
+    keep = slice(context, None)
     if n - context < 2:
-        keep = slice(context, None)
-        return LockedMotion(trans[keep], root_orient[keep].copy(), pose_body[keep].copy(), joints[keep],
-                            np.zeros((n - context, 4), dtype=bool))
-    rest = body.rest_joints(betas)[:22]
-    planted = planted_heights(body, betas)
-    contacts = find_contacts(joints, fps)
-    for k, joint in enumerate(FOOT_INDICES):
-        contacts[:, k] = split_drifting_runs(joints[:, joint], contacts[:, k])
+        out = LockedMotion(trans[:, keep], root_orient[:, keep].copy(), pose_body[:, keep].copy(), joints[:, keep],
+                           np.zeros((b, n - context, 4), dtype=bool))
+        return _unbatched(out) if single else out
+    rests = body.rest_joints(betas)[:, :22]
+    planted = np.stack([planted_heights(body, betas[i]) for i in range(b)])
     anchor = context - 1 if context else None
-    goals = foot_goals(joints, contacts, planted, rest, lift_tolerance=LIFT_TOLERANCE_M, anchor_frame=anchor)
     # Vertical moves of the whole body fade in after the context, which the caller keeps as it is.
     fade = np.clip((np.arange(n) - (context - 1)) / FADE_IN_FRAMES, 0.0, 1.0) if context else np.ones(n)
-    drop = fade * reach_drop(joints, goals, contacts, rest)
-    trans[:, 2] -= drop
-    joints = joints.copy()
-    joints[..., 2] -= drop[:, None]
-    solved = solve_legs(joints, goals, rest)
-    glob = leg_rotations(np.asarray(kin.rotations), joints, solved)
-    pose_body = with_leg_rotations(pose_body, glob)
-    joints = np.asarray(forward_kinematics(body, root_orient, pose_body, trans, betas).positions)
-    lift = fade * floor_lift(joints, planted)
-    trans[:, 2] += lift
-    joints[..., 2] += lift[:, None]
-    keep = slice(context, None)
-    return LockedMotion(trans[keep], root_orient[keep].copy(), pose_body[keep], joints[keep], contacts[keep])
+    contacts = np.zeros((b, n, 4), dtype=bool)
+    solved = joints.copy()
+    for i in range(b):   # contact runs are a matter of each body's own time line
+        contacts[i] = find_contacts(joints[i], fps)
+        for k, joint in enumerate(FOOT_INDICES):
+            contacts[i, :, k] = split_drifting_runs(joints[i, :, joint], contacts[i, :, k])
+        goals = foot_goals(joints[i], contacts[i], planted[i], rests[i], lift_tolerance=LIFT_TOLERANCE_M,
+                           anchor_frame=anchor)
+        drop = fade * reach_drop(joints[i], goals, contacts[i], rests[i])
+        trans[i, :, 2] -= drop
+        joints[i, ..., 2] -= drop[:, None]
+        solved[i] = solve_legs(joints[i], goals, rests[i])
+    glob = leg_rotations(np.asarray(kin.rotations), joints.reshape(-1, 22, 3), solved.reshape(-1, 22, 3))
+    pose_body = with_leg_rotations(pose_body.reshape(-1, 63), glob).reshape(b, n, 63)
+    joints = np.asarray(forward_kinematics(body, root_orient.reshape(-1, 3), pose_body.reshape(-1, 63),
+                                           trans.reshape(-1, 3), frame_betas).positions).reshape(b, n, 22, 3)
+    for i in range(b):
+        lift = fade * floor_lift(joints[i], planted[i])
+        trans[i, :, 2] += lift
+        joints[i, ..., 2] += lift[:, None]
+    out = LockedMotion(trans[:, keep], root_orient[:, keep].copy(), pose_body[:, keep], joints[:, keep],
+                       contacts[:, keep])
+    return _unbatched(out) if single else out
+
+
+def _unbatched(motion: LockedMotion) -> LockedMotion:
+    return LockedMotion(*(getattr(motion, k)[0] for k in ("trans", "root_orient", "pose_body", "joints", "contacts")))
 
 
 __all__ = ["LockedMotion", "find_contacts", "leg_rotations", "lock_feet", "split_drifting_runs", "with_leg_rotations"]

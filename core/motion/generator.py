@@ -291,15 +291,12 @@ class MotionPrimitiveModel:
         from core.motion.foot_lock import lock_feet
         seed_world, rest = self.seed_frames(seed)
         seed = self._to_motion(seed_world, rest, motion.betas, None, None)
-        body = kinematics.body_model()
-        parts = {"trans": [], "root_orient": [], "pose_body": [], "joints": []}
-        for b in range(motion.trans.shape[0]):
-            whole = [torch.cat([getattr(seed, k)[b], getattr(motion, k)[b]]).double().numpy()
-                     for k in ("trans", "root_orient", "pose_body")]
-            locked = lock_feet(*whole, motion.betas[b].double().numpy(), fps=FPS, body=body, context=self.n_seed)
-            for k in parts:
-                parts[k].append(torch.as_tensor(getattr(locked, k), dtype=torch.float32))
-        trans, root_orient, pose_body, joints = (torch.stack(parts[k]) for k in ("trans", "root_orient", "pose_body", "joints"))
+        whole = [torch.cat([getattr(seed, k), getattr(motion, k)], dim=1).double().numpy()
+                 for k in ("trans", "root_orient", "pose_body")]
+        locked = lock_feet(*whole, motion.betas.double().numpy(), fps=FPS, body=kinematics.body_model(),
+                           context=self.n_seed)
+        trans, root_orient, pose_body, joints = (torch.as_tensor(getattr(locked, k), dtype=torch.float32)
+                                                 for k in ("trans", "root_orient", "pose_body", "joints"))
         b, t = trans.shape[:2]
         frames = BodyFrames(trans + rest[:, None, 0], kinematics.matrix_from_axis_angle(root_orient),
                             kinematics.matrix_from_axis_angle(pose_body.reshape(b, t, N_BODY, 3)), joints)

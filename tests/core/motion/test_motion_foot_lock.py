@@ -120,3 +120,16 @@ def test_lock_feet_names_bad_shapes():
         lock_feet(np.zeros((5, 3)), np.zeros((5, 3)), np.zeros((5, 60)), np.zeros(10))
     with pytest.raises(InputError, match="context"):
         lock_feet(np.zeros((5, 3)), np.zeros((5, 3)), np.zeros((5, 63)), np.zeros(10), context=5)
+
+
+@needs_weights
+def test_a_batch_is_locked_as_each_body_alone(walk):
+    _, _, decoded, _ = walk
+    d = decoded
+    args = [x.double().numpy() for x in (d.trans, d.root_orient, d.pose_body)]
+    batch = lock_feet(*args, d.betas.double().numpy(), context=2)
+    for b in range(d.trans.shape[0]):
+        alone = lock_feet(*(a[b] for a in args), d.betas[b].double().numpy(), context=2)
+        for key in ("trans", "root_orient", "pose_body", "joints"):
+            np.testing.assert_allclose(getattr(batch, key)[b], getattr(alone, key), atol=1e-9)
+        assert (batch.contacts[b] == alone.contacts).all()
