@@ -136,7 +136,8 @@ def lock_feet(trans, root_orient, pose_body, betas, fps: float = 30.0, body: Bod
         raise InputError(f"lock_feet: context of {context} frames for a motion of {n}")
     body = body or BodyModel.load()
     # forward kinematics of every frame of every body at once (one shared body when all are alike)
-    frame_betas = betas[0] if bool((betas == betas[0]).all()) else np.repeat(betas, n, axis=0)
+    one_body = bool((betas == betas[0]).all())
+    frame_betas = betas[0] if one_body else np.repeat(betas, n, axis=0)
     kin = forward_kinematics(body, root_orient.reshape(-1, 3), pose_body.reshape(-1, 63), trans.reshape(-1, 3),
                              frame_betas)
     joints = np.asarray(kin.positions).reshape(b, n, 22, 3)
@@ -146,7 +147,10 @@ def lock_feet(trans, root_orient, pose_body, betas, fps: float = 30.0, body: Bod
                            np.zeros((b, n - context, 4), dtype=bool))
         return _unbatched(out) if single else out
     rests = body.rest_joints(betas)[:, :22]
-    planted = np.stack([planted_heights(body, betas[i]) for i in range(b)])
+    if one_body:   # planted heights need the body's rest mesh: build it once
+        planted = np.repeat(planted_heights(body, betas[0])[None], b, axis=0)
+    else:
+        planted = np.stack([planted_heights(body, betas[i]) for i in range(b)])
     anchor = context - 1 if context else None
     # Vertical moves of the whole body fade in after the context, which the caller keeps as it is.
     fade = np.clip((np.arange(n) - (context - 1)) / FADE_IN_FRAMES, 0.0, 1.0) if context else np.ones(n)

@@ -284,12 +284,14 @@ class MotionPrimitiveModel:
             label_rows.append(label_idx)
             current = BodyFrames.cat([current, result.future_world]).slice(slice(-self.n_seed, None))
         motion = self._to_motion(BodyFrames.cat(outputs), rest, seed.betas, torch.stack(zs), torch.stack(label_rows))
-        return self.lock_feet(motion, seed) if foot_lock else motion
+        return self._locked(motion, frames, rest) if foot_lock else motion
 
     def lock_feet(self, motion: GeneratedMotion, seed: SeedFrames) -> GeneratedMotion:
         """`motion` (generated after `seed`) with planted feet pinned, continuous with the seed."""
+        return self._locked(motion, *self.seed_frames(seed))
+
+    def _locked(self, motion: GeneratedMotion, seed_world: BodyFrames, rest: torch.Tensor) -> GeneratedMotion:
         from core.motion.foot_lock import lock_feet
-        seed_world, rest = self.seed_frames(seed)
         seed = self._to_motion(seed_world, rest, motion.betas, None, None)
         whole = [torch.cat([getattr(seed, k), getattr(motion, k)], dim=1).double().numpy()
                  for k in ("trans", "root_orient", "pose_body")]

@@ -141,6 +141,11 @@ def lowest_foot_loss(joints: torch.Tensor, tolerance: float = LOWEST_FOOT_TOLERA
 ACCELERATION_MARGIN = 1.25
 
 
+def joint_acceleration(joints: torch.Tensor, fps: float = FPS) -> torch.Tensor:
+    """Acceleration magnitude (..., T - 2, J) in m/s² of joint tracks (..., T, J, 3), frames on dim -3."""
+    return (joints[..., 2:, :, :] - 2 * joints[..., 1:-1, :, :] + joints[..., :-2, :, :]).norm(dim=-1) * fps ** 2
+
+
 def excess_acceleration_loss(joints: torch.Tensor, reference: torch.Tensor, margin: float = ACCELERATION_MARGIN,
                              fps: float = FPS) -> torch.Tensor:
     """How far each rollout's (B, T, J, 3) mean joint acceleration lies above `margin` times the
@@ -148,7 +153,7 @@ def excess_acceleration_loss(joints: torch.Tensor, reference: torch.Tensor, marg
 
     Rollouts decoded from the prior with nothing to reconstruct can please a classifier by
     trembling (a jittering wrist raises every speed statistic at no cost); real people do not."""
-    accel = (joints[:, 2:] - 2 * joints[:, 1:-1] + joints[:, :-2]).norm(dim=-1).mean(1) * fps ** 2  # (B, J)
+    accel = joint_acceleration(joints, fps).mean(1)  # (B, J)
     return torch.relu(accel - margin * reference.to(accel)).mean()
 
 

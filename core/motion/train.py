@@ -35,7 +35,7 @@ from core.errors import InputError
 from core.motion.canonical import heading_frame
 from core.motion.features import BodyFrames, Normaliser, frames_to_features
 from core.motion.generator import MotionPrimitiveModel
-from core.motion.losses import (FPS as FPS_TRAIN, LossWeights, excess_acceleration_loss, held_height_loss,
+from core.motion.losses import (LossWeights, excess_acceleration_loss, held_height_loss, joint_acceleration,
                                 physical_losses, primitive_losses)
 from core.motion.model import ModelConfig
 from core.motion.primitive import MotionPrimitiveNet
@@ -204,9 +204,7 @@ def data_acceleration(data: WindowSet) -> torch.Tensor:
     """Mean acceleration per joint (22,) in m/s² over every frame of the training clips
     (second differences that would cross from one clip into the next left out)."""
     same = (data.clip_of_frame[2:] == data.clip_of_frame[:-2])
-    j = data.joints
-    accel = (j[2:] - 2 * j[1:-1] + j[:-2]).norm(dim=-1) * FPS_TRAIN ** 2
-    return accel[same].mean(0)
+    return joint_acceleration(data.joints)[same].mean(0)
 
 
 def rows(frames: BodyFrames, keep: torch.Tensor) -> BodyFrames:
@@ -357,19 +355,20 @@ class Trainer:
             # to recover from its own errors in long rollouts
             current = BodyFrames.cat([current, result.future_world]).slice(slice(-c.n_seed, None))
             generated.append(result.future_world.joints)
+        generated = torch.cat(generated, 1)   # (B, frames of the whole rollout, 22, 3) world joints
         if self.reference_accel is not None and prior.any():
-            excess = excess_acceleration_loss(torch.cat(generated, 1)[prior], self.reference_accel)
+            excess = excess_acceleration_loss(generated[prior], self.reference_accel)
             totals["excess_accel"] = excess
             totals["total"] = totals["total"] + self.args.accel_weight * excess
         if self.args.hold_weight > 0 and guided.any():
             held = guided & torch.isin(frame_labels[:, c.n_seed - 1], self.guidance.held_labels)
             if held.any():
                 seed_height = frames.pelvis[held, c.n_seed - 1, 2]
-                hold = held_height_loss(torch.cat(generated, 1)[held][..., 0, 2], seed_height)
+                hold = held_height_loss(generated[held][..., 0, 2], seed_height)
                 totals["hold"] = hold
                 totals["total"] = totals["total"] + self.args.hold_weight * hold
         if guided.any():
-            label_ce, style_ce = self.guidance.losses(torch.cat(generated, 1)[guided], wanted_labels[guided],
+            label_ce, style_ce = self.guidance.losses(generated[guided], wanted_labels[guided],
                                                       styles[guided])
             totals["label_ce"], totals["style_ce"] = label_ce, style_ce
             totals["total"] = (totals["total"] + self.args.label_guidance_weight * label_ce
